@@ -1,0 +1,109 @@
+cmake_minimum_required(VERSION 3.25)
+project(maskslam VERSION 0.1.0 DESCRIPTION "Monocular visual SLAM that rejects features on moving things" LANGUAGES CXX)
+
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_CXX_STANDARD 20)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  set(CMAKE_CXX_EXTENSIONS OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
+
+option(MASKSLAM_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
+option(MASKSLAM_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(MASKSLAM_BUILD_APPS "Build the command-line tools and examples" ${PROJECT_IS_TOP_LEVEL})
+option(MASKSLAM_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(MASKSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d dnn videoio video)
+find_package(Ceres 2.1 REQUIRED)
+find_package(Threads REQUIRED)
+
+if(MASKSLAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings apply to our own code only; OpenCV, Eigen and Ceres arrive through imported targets, whose
+# include directories CMake marks SYSTEM.
+add_library(maskslam_warnings INTERFACE)
+target_compile_options(maskslam_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+
+file(GLOB_RECURSE MASKSLAM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(maskslam ${MASKSLAM_SOURCES})
+add_library(maskslam::maskslam ALIAS maskslam)
+target_compile_features(maskslam PUBLIC cxx_std_20)
+target_include_directories(maskslam PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(maskslam
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads
+  PRIVATE Ceres::ceres $<BUILD_INTERFACE:maskslam_warnings>)
+set_target_properties(maskslam PROPERTIES EXPORT_NAME maskslam POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS maskslam EXPORT maskslamTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/maskslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT maskslamTargets NAMESPACE maskslam:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)
+configure_package_config_file(cmake/maskslamConfig.cmake.in ${PROJECT_BINARY_DIR}/maskslamConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/maskslamConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/maskslamConfig.cmake ${PROJECT_BINARY_DIR}/maskslamConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)
+
+# apps/foo_bar.cpp becomes the program foo-bar; examples/foo_bar.cpp keeps its name.
+function(maskslam_add_programs dir rename)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp)
+  foreach(source IN LISTS sources)
+    get_filename_component(stem ${source} NAME_WE)
+    set(name ${stem})
+    if(rename)
+      string(REPLACE "_" "-" name ${stem})
+    endif()
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam_warnings)
+    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endforeach()
+endfunction()
+
+if(MASKSLAM_BUILD_APPS)
+  maskslam_add_programs(apps TRUE)
+  maskslam_add_programs(examples FALSE)
+endif()
+
+if(MASKSLAM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
+  foreach(source IN LISTS bench_sources)
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam_warnings benchmark::benchmark_main)
+  endforeach()
+endif()
+
+if(MASKSLAM_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MASKSLAM_BUILD_FUZZERS needs clang (CXX=clang++)")
+  endif()
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  foreach(source IN LISTS fuzz_sources)
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam_warnings)
+  endforeach()
+endif()
+
+if(MASKSLAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,37 @@
+find_package(Catch2 2.13 REQUIRED)
+include(Catch)
+
+# Catch2 2.13's main takes ~30 s to compile, so it lives in one object library that every test program shares.
+add_library(maskslam_catch_main OBJECT catch_main.cpp)
+target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
+
+# One test program per folder (tests/geometry -> test_geometry), so adding a test file needs no CMake edit.
+file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS test_dirs)
+  get_filename_component(area ${dir} NAME)
+  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "cmake_consumer" OR area STREQUAL "data")
+    continue()
+  endif()
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  add_executable(test_${area} ${sources})
+  target_link_libraries(test_${area} PRIVATE maskslam::maskslam maskslam_warnings maskslam_catch_main)
+  target_compile_definitions(test_${area} PRIVATE
+    MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    MASKSLAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  catch_discover_tests(test_${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
+endforeach()
+
+# A user's view of the library: install it, then build a program with find_package(maskslam).
+if(NOT MASKSLAM_SANITIZE)
+  add_test(NAME cmake_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DBINARY_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/cmake_consumer_check
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer/run_check.cmake)
+  set_tests_properties(cmake_consumer PROPERTIES TIMEOUT 600)
+endif()
