@@ -34,6 +34,11 @@ endif()
 # include directories CMake marks SYSTEM.
 add_library(maskslam_warnings INTERFACE)
 target_compile_options(maskslam_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
+# GCC 12 reports Eigen's SSE fixed-size vectors (Vector2d returned by value) as maybe-uninitialized at -O3,
+# a known false positive inside Eigen's intrinsics; it stays a warning so that real cases remain visible.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(maskslam_warnings INTERFACE -Wno-error=maybe-uninitialized)
+endif()
 
 file(GLOB_RECURSE MASKSLAM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(maskslam ${MASKSLAM_SOURCES})

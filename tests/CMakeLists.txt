@@ -9,7 +9,7 @@ target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS test_dirs)
   get_filename_component(area ${dir} NAME)
-  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "cmake_consumer" OR area STREQUAL "data")
+  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "cmake_consumer" OR area STREQUAL "data" OR area STREQUAL "compile_fail")
     continue()
   endif()
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
@@ -25,6 +25,11 @@ foreach(dir IN LISTS test_dirs)
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The reprojection-error test checks the functor under Ceres' own autodiff.
+if(TARGET test_backend)
+  target_link_libraries(test_backend PRIVATE Ceres::ceres)
+endif()
+
 # A user's view of the library: install it, then build a program with find_package(maskslam).
 if(NOT MASKSLAM_SANITIZE)
   add_test(NAME cmake_consumer
@@ -35,3 +40,16 @@ if(NOT MASKSLAM_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer/run_check.cmake)
   set_tests_properties(cmake_consumer PROPERTIES TIMEOUT 600)
 endif()
+
+# A type that does not model a policy concept must fail to compile with the concept's own message.
+foreach(case IN ITEMS "broken_segmenter|Segmenter: segment\\(\\) must return cv::Mat"
+                      "broken_rejector|FeatureRejector: needs a member")
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 name)
+  list(GET parts 1 expected)
+  add_test(NAME compile_fail_${name}
+    COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${PROJECT_SOURCE_DIR}/include
+      -isystem ${EIGEN3_INCLUDE_DIRS} -isystem ${OpenCV_INCLUDE_DIRS}
+      ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${name}.cpp)
+  set_tests_properties(compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}" TIMEOUT 300)
+endforeach()

@@ -1,13 +1,27 @@
+// A user's program against the installed package: a short synthetic run through a shipped preset.
 #include <iostream>
 #include <maskslam/maskslam.hpp>
 
 int main() {
-  const maskslam::SE3d a = maskslam::SE3d::exp((maskslam::SE3d::Tangent() << 1, 2, 3, 0.1, 0.2, 0.3).finished());
-  const double error = (a * a.inverse()).log().norm();
+  maskslam::WorldOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.frames = 20;
+  const maskslam::World world = maskslam::make_world("endoscope", options);
+  maskslam::SystemConfig config;
+  config.deterministic = true;
+  maskslam::GroundTruthMaskSlam slam(world.camera(), config);
+  maskslam::SyntheticSequence sequence(world);
+  int tracked = 0;
+  while (auto frame = sequence.next()) tracked += slam.track(*frame).state == maskslam::TrackingState::Ok;
+  slam.finish();
+  std::cout << "consumer: tracked " << tracked << " of 20 frames\n";
   try {
-    throw maskslam::InputError("probe", "settings.yaml", 3);
+    maskslam::read_settings("/nonexistent/camera.yaml");
   } catch (const maskslam::InputError& e) {
-    std::cout << "consumer: " << e.what() << ", identity error " << error << "\n";
+    std::cout << "consumer: InputError as expected: " << e.what() << "\n";
+    // Initialisation takes the first few frames; the rest must track.
+    return tracked >= 5 ? 0 : 1;
   }
-  return error < 1e-12 ? 0 : 1;
+  return 1;
 }

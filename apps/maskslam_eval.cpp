@@ -1,0 +1,230 @@
+// maskslam-eval: trajectory and segmentation metrics from the command line, one line of key=value output
+// per run so that scripts can grep it. Exit codes: 0 success, 1 unusable input (InputError), 2 bad usage.
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "maskslam/error.hpp"
+#include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/jerk.hpp"
+#include "maskslam/eval/rpe.hpp"
+#include "maskslam/eval/segmentation_metrics.hpp"
+#include "maskslam/io/file_sequence.hpp"
+#include "maskslam/io/trajectory_io.hpp"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage:
+  maskslam-eval ate GT EST [--align sim3|se3] [--format tum|kitti] [--max-diff S]
+      prints rmse= mean= median= max= (metres, after alignment) scale= n=
+  maskslam-eval rpe GT EST [--delta N] [--unit frames|m] [--align sim3|se3] [--format tum|kitti] [--max-diff S]
+      prints trans_rmse= trans_mean= trans_median= trans_max= (metres)
+             rot_rmse= rot_mean= rot_median= rot_max= (degrees) scale= n=
+  maskslam-eval jerk EST [--stencil eq23|interpolating] [--format tum|kitti]
+      prints mean= (mean jerk norm, m/s^3) n=
+  maskslam-eval seg GT_MASK_DIR PRED_MASK_DIR
+      prints iou= dice= pixel_accuracy= (per-image mean) micro_iou= micro_dice= micro_pixel_accuracy= n=
+Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.
+Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23.
+Masks are 8-bit single-channel images, 255 = positive, 0 = negative, paired by file name stem.
+)";
+
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Positional arguments plus --key value options, each option allowed at most once.
+struct Arguments {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> options;
+
+  std::string option(const std::string& key, const std::set<std::string>& allowed, const std::string& fallback) const {
+    const auto it = options.find(key);
+    if (it == options.end()) return fallback;
+    if (!allowed.contains(it->second)) throw UsageError("--" + key + " does not accept '" + it->second + "'");
+    return it->second;
+  }
+
+  double number(const std::string& key, double fallback) const {
+    const auto it = options.find(key);
+    if (it == options.end()) return fallback;
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(it->second, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != it->second.size() || !std::isfinite(value)) {
+      throw UsageError("--" + key + " needs a number, got '" + it->second + "'");
+    }
+    return value;
+  }
+};
+
+Arguments parse(int argc, char** argv, std::size_t positional_count, const std::set<std::string>& known) {
+  Arguments arguments;
+  for (int i = 2; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.rfind("--", 0) != 0) {
+      arguments.positional.push_back(word);
+      continue;
+    }
+    const std::string key = word.substr(2);
+    if (!known.contains(key)) throw UsageError("unknown option " + word);
+    if (i + 1 >= argc) throw UsageError(word + " needs a value");
+    if (!arguments.options.emplace(key, argv[++i]).second) throw UsageError(word + " given twice");
+  }
+  if (arguments.positional.size() != positional_count) {
+    throw UsageError("expected " + std::to_string(positional_count) + " file arguments, got " +
+                     std::to_string(arguments.positional.size()));
+  }
+  return arguments;
+}
+
+maskslam::Trajectory read_trajectory(const std::string& path, const std::string& format) {
+  return format == "kitti" ? maskslam::read_kitti_trajectory(path) : maskslam::read_tum_trajectory(path);
+}
+
+maskslam::AlignmentModel alignment_of(const Arguments& arguments) {
+  return arguments.option("align", {"sim3", "se3"}, "sim3") == "se3" ? maskslam::AlignmentModel::kSE3
+                                                                     : maskslam::AlignmentModel::kSim3;
+}
+
+void print_values(const std::vector<std::pair<std::string, double>>& values) {
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    std::printf("%s%s=%.9g", k == 0 ? "" : " ", values[k].first.c_str(), values[k].second);
+  }
+  std::printf("\n");
+}
+
+int run_ate(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 2, {"align", "format", "max-diff"});
+  const std::string format = arguments.option("format", {"tum", "kitti"}, "tum");
+  maskslam::AteOptions options;
+  options.alignment = alignment_of(arguments);
+  options.max_time_difference = arguments.number("max-diff", maskslam::kDefaultMaxTimeDifference);
+  const auto ate = maskslam::compute_ate(read_trajectory(arguments.positional[0], format),
+                                         read_trajectory(arguments.positional[1], format), options);
+  print_values({{"rmse", ate.error.rmse},
+                {"mean", ate.error.mean},
+                {"median", ate.error.median},
+                {"max", ate.error.max},
+                {"scale", ate.scale},
+                {"n", double(ate.n)}});
+  return 0;
+}
+
+int run_rpe(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 2, {"align", "format", "max-diff", "delta", "unit"});
+  const std::string format = arguments.option("format", {"tum", "kitti"}, "tum");
+  maskslam::RpeOptions options;
+  options.alignment = alignment_of(arguments);
+  options.max_time_difference = arguments.number("max-diff", maskslam::kDefaultMaxTimeDifference);
+  options.delta = arguments.number("delta", 1.0);
+  options.unit = arguments.option("unit", {"frames", "m"}, "frames") == "m" ? maskslam::RpeUnit::kMetres
+                                                                            : maskslam::RpeUnit::kFrames;
+  const auto rpe = maskslam::compute_rpe(read_trajectory(arguments.positional[0], format),
+                                         read_trajectory(arguments.positional[1], format), options);
+  const double degrees = 180.0 / std::numbers::pi;
+  print_values({{"trans_rmse", rpe.translation.rmse},
+                {"trans_mean", rpe.translation.mean},
+                {"trans_median", rpe.translation.median},
+                {"trans_max", rpe.translation.max},
+                {"rot_rmse", rpe.rotation.rmse * degrees},
+                {"rot_mean", rpe.rotation.mean * degrees},
+                {"rot_median", rpe.rotation.median * degrees},
+                {"rot_max", rpe.rotation.max * degrees},
+                {"scale", rpe.scale},
+                {"n", double(rpe.n)}});
+  return 0;
+}
+
+int run_jerk(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 1, {"format", "stencil"});
+  const std::string format = arguments.option("format", {"tum", "kitti"}, "tum");
+  const auto stencil = arguments.option("stencil", {"eq23", "interpolating"}, "eq23") == "interpolating"
+                           ? maskslam::JerkStencil::kInterpolating
+                           : maskslam::JerkStencil::kEquation23;
+  const auto jerk = maskslam::compute_jerk(read_trajectory(arguments.positional[0], format), stencil);
+  print_values({{"mean", jerk.mean_norm}, {"n", double(jerk.jerk.size())}});
+  return 0;
+}
+
+cv::Mat read_mask(const std::string& path) {
+  cv::Mat mask = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (mask.empty()) throw maskslam::InputError("cannot read the image", path);
+  return mask;
+}
+
+int run_seg(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 2, {});
+  const auto stem = [](const std::string& path) { return std::filesystem::path(path).stem().string(); };
+  std::map<std::string, std::string> predictions;
+  for (const std::string& path : maskslam::detail::list_images(arguments.positional[1])) {
+    const auto [it, inserted] = predictions.emplace(stem(path), path);
+    if (!inserted) throw maskslam::InputError("two predicted masks share the stem of " + it->second, path);
+  }
+  const std::vector<std::string> truths = maskslam::detail::list_images(arguments.positional[0]);
+  if (truths.empty()) throw maskslam::InputError("no mask images in the ground-truth folder", arguments.positional[0]);
+  maskslam::SegmentationAccumulator accumulator;
+  for (const std::string& truth_path : truths) {
+    const auto prediction = predictions.find(stem(truth_path));
+    if (prediction == predictions.end()) {
+      throw maskslam::InputError("no predicted mask with this name in " + arguments.positional[1], truth_path);
+    }
+    try {
+      accumulator.add(read_mask(truth_path), read_mask(prediction->second));
+    } catch (const maskslam::InputError& error) {
+      if (!error.file().empty()) throw;
+      throw maskslam::InputError(error.what(), truth_path + " vs " + prediction->second);
+    }
+  }
+  const auto mean = accumulator.per_image_mean();
+  const auto micro = accumulator.micro();
+  print_values({{"iou", mean.iou},
+                {"dice", mean.dice},
+                {"pixel_accuracy", mean.pixel_accuracy},
+                {"micro_iou", micro.iou},
+                {"micro_dice", micro.dice},
+                {"micro_pixel_accuracy", micro.pixel_accuracy},
+                {"n", double(accumulator.images())}});
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc < 2) throw UsageError("missing command");
+    const std::string command = argv[1];
+    if (command == "ate") return run_ate(argc, argv);
+    if (command == "rpe") return run_rpe(argc, argv);
+    if (command == "jerk") return run_jerk(argc, argv);
+    if (command == "seg") return run_seg(argc, argv);
+    if (command == "-h" || command == "--help" || command == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    throw UsageError("unknown command '" + command + "'");
+  } catch (const UsageError& error) {
+    std::cerr << "maskslam-eval: " << error.what() << "\n" << kUsage;
+    return 2;
+  } catch (const maskslam::InputError& error) {
+    std::cerr << "maskslam-eval: " << error.what() << "\n";
+    return 1;
+  } catch (const std::exception& error) {
+    std::cerr << "maskslam-eval: " << error.what() << "\n";
+    return 1;
+  }
+}

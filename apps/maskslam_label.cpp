@@ -1,0 +1,127 @@
+// maskslam-label: writes one mask per image (255 = reject) for hand correction, the way the underwater seed
+// bootstrapped its dataset.
+//
+//   maskslam-label --method endoscope|motion|underwater --out DIR IMAGES...
+//
+// DIR/NAME.png is the mask of IMAGES/NAME.EXT. `motion` compares consecutive images in the order given,
+// so the first mask of a motion run is empty.
+
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "maskslam/error.hpp"
+#include "maskslam/segment/endoscope.hpp"
+#include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/underwater.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using SegmentFunction = std::function<cv::Mat(const maskslam::SegmentationInput&)>;
+
+constexpr const char* kUsage =
+    "usage: maskslam-label --method endoscope|motion|underwater --out DIR IMAGES...\n"
+    "Writes DIR/NAME.png (CV_8UC1, 255 = reject) for every IMAGES/NAME.EXT. motion uses the images in the\n"
+    "order given, as consecutive frames. The network methods (ternausnet, icnet, fcn8s) are not available in\n"
+    "this build.\n";
+
+struct Arguments {
+  std::string method;
+  fs::path out;
+  std::vector<fs::path> images;
+};
+
+Arguments parse(int argc, char** argv) {
+  Arguments arguments;
+  for (int i = 1; i < argc; ++i) {
+    const std::string argument = argv[i];
+    if (argument == "--help" || argument == "-h") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    if (argument == "--method" || argument == "--out") {
+      if (i + 1 == argc) throw maskslam::InputError(argument + " needs a value");
+      const std::string value = argv[++i];
+      if (argument == "--method") {
+        arguments.method = value;
+      } else {
+        arguments.out = value;
+      }
+    } else if (argument.starts_with("--")) {
+      throw maskslam::InputError("unknown option " + argument);
+    } else {
+      arguments.images.emplace_back(argument);
+    }
+  }
+  if (arguments.method.empty() || arguments.out.empty() || arguments.images.empty()) {
+    throw maskslam::InputError("--method, --out and at least one image are required");
+  }
+  return arguments;
+}
+
+SegmentFunction make_segmenter(const std::string& method) {
+  if (method == "endoscope") {
+    return [segmenter = maskslam::EndoscopeSegmenter()](const maskslam::SegmentationInput& input) {
+      return segmenter.segment(input);
+    };
+  }
+  if (method == "underwater") {
+    return [segmenter = maskslam::UnderwaterSegmenter()](const maskslam::SegmentationInput& input) {
+      return segmenter.segment(input);
+    };
+  }
+  if (method == "motion") {
+    return [segmenter = maskslam::MotionSegmenter()](const maskslam::SegmentationInput& input) mutable {
+      return segmenter.segment(input);
+    };
+  }
+  throw maskslam::InputError("unknown --method " + method + " (this build has endoscope, motion, underwater)");
+}
+
+int run(const Arguments& arguments) {
+  SegmentFunction segment = make_segmenter(arguments.method);
+  std::set<fs::path> outputs;
+  for (const fs::path& image : arguments.images) {
+    const fs::path output = arguments.out / image.filename().replace_extension(".png");
+    if (!outputs.insert(output).second) {
+      throw maskslam::InputError("two images would both write " + output.string(), image.string());
+    }
+  }
+  fs::create_directories(arguments.out);
+  for (std::size_t i = 0; i < arguments.images.size(); ++i) {
+    const fs::path& path = arguments.images[i];
+    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    if (image.empty()) throw maskslam::InputError("cannot read the image", path.string());
+    const cv::Mat mask = segment(maskslam::SegmentationInput{image, static_cast<double>(i)});
+    const fs::path output = arguments.out / path.filename().replace_extension(".png");
+    if (!cv::imwrite(output.string(), mask)) throw maskslam::InputError("cannot write the mask", output.string());
+    std::printf("%s -> %s (%.1f%% rejected)\n", path.string().c_str(), output.string().c_str(),
+                100.0 * cv::countNonZero(mask) / static_cast<double>(mask.total()));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments arguments;
+  try {
+    arguments = parse(argc, argv);
+  } catch (const maskslam::InputError& error) {
+    std::fprintf(stderr, "maskslam-label: %s\n%s", error.what(), kUsage);
+    return 2;
+  }
+  try {
+    return run(arguments);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "maskslam-label: %s\n", error.what());
+    return 1;
+  }
+}

@@ -1,0 +1,136 @@
+// maskslam-synth: renders a synthetic sequence with exact ground truth in TUM RGB-D layout.
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "maskslam/error.hpp"
+#include "maskslam/sim/tum_writer.hpp"
+#include "maskslam/sim/world.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: maskslam-synth --world endoscope|driving|underwater --frames N --seed S --out DIR\n"
+    "                      [--width W --height H --fps F] [--dynamic-fraction X | --static]\n"
+    "                      [--path open|loop] [--objects N] [--object-speed X] [--object-size X]\n"
+    "                      [--noise SIGMA] [--no-overlay] [--no-vignetting] [--preview FRAME PNG]\n"
+    "Same arguments give byte-identical output. --static: the same camera path without moving objects.\n"
+    "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
+    "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
+
+double parse_number(const std::string& flag, const std::string& value) {
+  std::size_t used = 0;
+  double number = 0;
+  try {
+    number = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size()) throw maskslam::InputError(flag + ": '" + value + "' is not a number");
+  return number;
+}
+
+int parse_integer(const std::string& flag, const std::string& value) {
+  const double number = parse_number(flag, value);
+  if (number != static_cast<int>(number)) throw maskslam::InputError(flag + ": '" + value + "' is not an integer");
+  return static_cast<int>(number);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    maskslam::WorldOptions options;
+    std::string world_name;
+    std::string out;
+    bool seed_given = false;
+    bool frames_given = false;
+    int preview_frame = -1;
+    std::string preview_path;
+    for (int i = 1; i < argc; ++i) {
+      const std::string flag = argv[i];
+      if (flag == "--help" || flag == "-h") {
+        std::cout << kUsage;
+        return 0;
+      }
+      if (flag == "--static") {
+        options.moving_objects = false;
+        continue;
+      }
+      if (flag == "--no-overlay") {
+        options.overlay_text = false;
+        continue;
+      }
+      if (flag == "--no-vignetting") {
+        options.vignetting = false;
+        continue;
+      }
+      if (flag == "--preview") {
+        if (i + 2 >= argc) throw maskslam::InputError("--preview needs a frame index and a PNG path");
+        preview_frame = parse_integer(flag, argv[++i]);
+        preview_path = argv[++i];
+        continue;
+      }
+      if (i + 1 >= argc) throw maskslam::InputError(flag + " needs a value (or is unknown)");
+      const std::string value = argv[++i];
+      if (flag == "--world") world_name = value;
+      else if (flag == "--out") out = value;
+      else if (flag == "--frames") options.frames = parse_integer(flag, value), frames_given = true;
+      else if (flag == "--seed") {
+        const double seed = parse_number(flag, value);
+        if (seed < 0 || seed != static_cast<double>(static_cast<std::uint64_t>(seed)))
+          throw maskslam::InputError("--seed: '" + value + "' is not a non-negative integer");
+        options.seed = static_cast<std::uint64_t>(seed);
+        seed_given = true;
+      } else if (flag == "--width") options.width = parse_integer(flag, value);
+      else if (flag == "--height") options.height = parse_integer(flag, value);
+      else if (flag == "--fps") options.fps = parse_number(flag, value);
+      else if (flag == "--dynamic-fraction") options.dynamic_fraction = parse_number(flag, value);
+      else if (flag == "--objects") options.object_count = parse_integer(flag, value);
+      else if (flag == "--object-speed") options.object_speed = parse_number(flag, value);
+      else if (flag == "--object-size") options.object_size = parse_number(flag, value);
+      else if (flag == "--noise") options.noise_sigma = parse_number(flag, value);
+      else if (flag == "--path") {
+        if (value == "open") options.path = maskslam::CameraPath::Open;
+        else if (value == "loop") options.path = maskslam::CameraPath::Loop;
+        else throw maskslam::InputError("--path: '" + value + "' is neither open nor loop");
+      } else {
+        throw maskslam::InputError("unknown option " + flag);
+      }
+    }
+    if (world_name.empty() || (out.empty() && preview_path.empty()) || !seed_given || !frames_given) {
+      std::cerr << kUsage;
+      return 2;
+    }
+    const maskslam::World world = maskslam::make_world(world_name, options);
+    if (!preview_path.empty()) {
+      const maskslam::RenderedFrame frame = world.render(preview_frame);
+      if (!cv::imwrite(preview_path, maskslam::preview_image(frame))) throw maskslam::InputError("cannot write", preview_path);
+      std::cout << world.name() << " frame " << preview_frame << ": dynamic fraction " << frame.dynamic_fraction
+                << ", mask fraction " << frame.mask_fraction << "\n";
+      return 0;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    double fraction_sum = 0.0;
+    double fraction_min = 1.0;
+    double fraction_max = 0.0;
+    maskslam::write_tum_sequence(world, out, [&](const maskslam::RenderedFrame& frame) {
+      fraction_sum += frame.dynamic_fraction;
+      fraction_min = std::min(fraction_min, frame.dynamic_fraction);
+      fraction_max = std::max(fraction_max, frame.dynamic_fraction);
+      if ((frame.index + 1) % 50 == 0) std::cerr << "frame " << frame.index + 1 << " / " << world.frame_count() << "\n";
+    });
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::cout << world.name() << ": " << world.frame_count() << " frames " << options.width << "x" << options.height
+              << " written to " << out << " in " << seconds << " s; dynamic fraction mean "
+              << fraction_sum / world.frame_count() << " min " << fraction_min << " max " << fraction_max << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "maskslam-synth: " << e.what() << "\n";
+    return 1;
+  }
+}

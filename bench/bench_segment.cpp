@@ -1,0 +1,73 @@
+// Speed of the weight-free segmenters per frame at 320x256 and 640x480, on 1 and 2 OpenCV threads.
+// Targets (issue 5): endoscope and underwater >= 100 Hz at 640x480 on one thread, motion >= 30 Hz.
+
+#include <benchmark/benchmark.h>
+
+#include <opencv2/core.hpp>
+
+#include "../tests/segment/synthetic_scenes.hpp"
+#include "maskslam/segment/dehaze.hpp"
+#include "maskslam/segment/endoscope.hpp"
+#include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/underwater.hpp"
+
+using namespace maskslam;
+
+namespace {
+
+cv::Size size_of(const benchmark::State& state) {
+  return state.range(0) == 320 ? cv::Size(320, 256) : cv::Size(640, 480);
+}
+
+template <class Segment>
+void run(benchmark::State& state, Segment&& segment) {
+  cv::setNumThreads(static_cast<int>(state.range(1)));
+  for (auto _ : state) benchmark::DoNotOptimize(segment());
+  state.SetItemsProcessed(state.iterations());
+  cv::setNumThreads(-1);
+}
+
+void endoscope(benchmark::State& state) {
+  const test::LabelledImage scene = test::endoscope_scene(size_of(state), 7, 2, true);
+  const EndoscopeSegmenter segmenter;
+  run(state, [&] { return segmenter.segment({scene.image}); });
+}
+
+void underwater(benchmark::State& state) {
+  const test::LabelledImage scene = test::underwater_scene(size_of(state), 7);
+  const UnderwaterSegmenter segmenter;
+  run(state, [&] { return segmenter.segment({scene.image}); });
+}
+
+void dehaze(benchmark::State& state) {
+  const test::LabelledImage scene = test::underwater_scene(size_of(state), 7);
+  const Dehazer dehazer;
+  run(state, [&] { return dehazer.dehaze(scene.image); });
+}
+
+// Alternates two frames so that every call computes flow and a fundamental matrix.
+void motion(benchmark::State& state) {
+  const test::MotionPair pair = test::motion_pair(size_of(state), 7, {0.12, 0.0, 0.05}, {0.0, 0.08, 0.0});
+  MotionSegmenter segmenter;
+  double timestamp = 0.0;
+  bool odd = false;
+  run(state, [&] {
+    odd = !odd;
+    timestamp += 0.04;
+    return segmenter.segment({odd ? pair.current.image : pair.previous.image, timestamp});
+  });
+}
+
+void sizes_and_threads(benchmark::internal::Benchmark* benchmark) {
+  benchmark->ArgNames({"width", "threads"})->Unit(benchmark::kMillisecond);
+  for (int width : {320, 640}) {
+    for (int threads : {1, 2}) benchmark->Args({width, threads});
+  }
+}
+
+}  // namespace
+
+BENCHMARK(endoscope)->Apply(sizes_and_threads);
+BENCHMARK(underwater)->Apply(sizes_and_threads);
+BENCHMARK(dehaze)->Apply(sizes_and_threads);
+BENCHMARK(motion)->Apply(sizes_and_threads);

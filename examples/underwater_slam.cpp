@@ -1,0 +1,4 @@
+// The underwater domain's SLAM program; see maskslam/app/slam_app.hpp for its command line.
+#include "maskslam/app/slam_app.hpp"
+
+int main(int argc, char** argv) { return maskslam::run_slam_app({"underwater_slam", "underwater", "mask", "ceres"}, argc, argv); }

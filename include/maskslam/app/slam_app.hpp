@@ -1,0 +1,29 @@
+#pragma once
+
+/// The command line shared by the domain programs (examples/endoscope_slam.cpp, driving_slam.cpp,
+/// underwater_slam.cpp):
+///
+///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
+///       [--segmenter none|gt|endoscope|motion|underwater] [--rejector none|mask|epipolar|mask+epipolar]
+///       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
+///
+/// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
+/// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json and trajectory.png (top
+/// view against ground truth when the dataset has it).
+
+#include <string>
+
+namespace maskslam {
+
+/// What a domain program defaults to.
+struct SlamAppDefaults {
+  std::string program;
+  std::string segmenter = "gt";
+  std::string rejector = "mask";
+  std::string backend = "ceres";
+};
+
+/// Runs the program; returns the process exit code (0 ok, 1 failure such as InputError, 2 bad arguments).
+int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv);
+
+}  // namespace maskslam

@@ -1,0 +1,61 @@
+#pragma once
+
+// The reprojection residual every bundle adjustment in maskslam minimises, as a functor templated on the
+// scalar so that Ceres (inside src/ only) can differentiate it automatically with its Jet type while this
+// header needs nothing but Eigen. Parameter blocks, in Ceres' conventions:
+//   q_camera_world[4]  unit quaternion of T_camera_world in Eigen's storage order (x, y, z, w),
+//   t_camera_world[3]  translation of T_camera_world, metres,
+//   p_world[3]         the point, metres,
+//   residual[2]        (project(T_camera_world p_world) - pixel) / sigma, whitened pixels.
+// The residual is evaluated even for a point behind the camera (its projection is then meaningless but
+// finite unless the depth is exactly 0): the solver must not fail on one bad match, and whoever reads the
+// result classifies such observations as outliers with reprojection_depth().
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/geometry/se3.hpp"
+
+namespace maskslam {
+
+/// Whitened reprojection error of one observation; see the comment at the top of this header.
+class ReprojectionError {
+ public:
+  static constexpr int kResiduals = 2;
+  static constexpr int kQuaternionSize = 4;
+  static constexpr int kTranslationSize = 3;
+  static constexpr int kPointSize = 3;
+
+  /// `camera` must outlive the functor; sigma > 0 in pixels.
+  ReprojectionError(const PinholeCamera& camera, const Eigen::Vector2d& pixel, double sigma)
+      : camera_(&camera), pixel_(pixel), inverse_sigma_(1.0 / sigma) {}
+
+  template <class T>
+  bool operator()(const T* q_camera_world, const T* t_camera_world, const T* p_world, T* residual) const {
+    const SE3<T> T_camera_world = pose(q_camera_world, t_camera_world);
+    const Eigen::Matrix<T, 3, 1> p_camera = T_camera_world * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(p_world);
+    const Eigen::Matrix<T, 2, 1> uv = camera_->project(p_camera);
+    residual[0] = (uv.x() - T(pixel_.x())) * T(inverse_sigma_);
+    residual[1] = (uv.y() - T(pixel_.y())) * T(inverse_sigma_);
+    return true;
+  }
+
+  /// Depth (camera z, metres) of the point; the observation is usable only when it is positive.
+  static double reprojection_depth(const double* q_camera_world, const double* t_camera_world, const double* p_world) {
+    return (pose(q_camera_world, t_camera_world) * Eigen::Map<const Eigen::Vector3d>(p_world)).z();
+  }
+
+ private:
+  template <class T>
+  static SE3<T> pose(const T* q_camera_world, const T* t_camera_world) {
+    return SE3<T>(Eigen::Quaternion<T>(q_camera_world[3], q_camera_world[0], q_camera_world[1], q_camera_world[2]),
+                  Eigen::Matrix<T, 3, 1>(t_camera_world[0], t_camera_world[1], t_camera_world[2]));
+  }
+
+  const PinholeCamera* camera_;
+  Eigen::Vector2d pixel_;
+  double inverse_sigma_;
+};
+
+}  // namespace maskslam

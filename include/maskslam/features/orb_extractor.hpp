@@ -1,0 +1,89 @@
+#pragma once
+
+// ORB features in the ORB-SLAM2 manner, with one difference that matters for dynamic scenes: the extractor
+// sees the rejection mask, so the feature budget is spent on the static part of the image.
+//
+//   OrbExtractor extractor;                              // 1000 features, 8 levels, scale 1.2
+//   OrbFeatures features = extractor.extract(image, mask);
+//   // features.keypoints[i] (level-0 pixels) <-> features.descriptors.row(i) (32 bytes)
+//
+// Per pyramid level the image is cut into cells of `cell_size` pixels; FAST runs in each cell with
+// `ini_th_fast` and, where a cell yields nothing, again with `min_th_fast`. A quadtree then keeps the
+// strongest corner of each of N regions so the features cover the image evenly; N per level is geometric in
+// the scale (coarse levels hold less image). Cells wholly inside the mask are not searched, corners on
+// masked pixels are dropped, and a level that cannot fill its share hands the rest to the other levels, so
+// the total stays close to n_features when part of the image is masked (ORB-SLAM2/3 accept a mask and
+// ignore it). Orientation is the intensity centroid of a radius-15 disc; descriptors are rBRIEF (the 256
+// learned pairs of Rublee et al.) on the level image smoothed with a 7x7 Gaussian, sigma 2.
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace maskslam {
+
+/// Size in bytes of an ORB descriptor (256 bits).
+inline constexpr int kOrbDescriptorBytes = 32;
+/// Side of the square patch a keypoint describes, in pixels of its own level.
+inline constexpr int kOrbPatchSize = 31;
+/// Keypoints lie at least this many pixels inside their level image, so patch and pattern fit.
+inline constexpr int kOrbEdge = 19;
+
+/// Keypoints and their descriptors; descriptors.row(i) belongs to keypoints[i].
+struct OrbFeatures {
+  /// pt in level-0 pixels, octave = pyramid level, size = kOrbPatchSize * scale^octave (level-0 pixels),
+  /// angle in degrees [0, 360), response = FAST score.
+  std::vector<cv::KeyPoint> keypoints;
+  /// CV_8UC1, keypoints.size() rows of kOrbDescriptorBytes; empty when there are no keypoints.
+  cv::Mat descriptors;
+};
+
+/// Settings of OrbExtractor; the constructor rejects values outside the stated ranges with InputError.
+struct OrbExtractorOptions {
+  int n_features = 1000;         ///< total budget over all levels, > 0
+  double scale_factor = 1.2;     ///< ratio between successive levels, > 1
+  int n_levels = 8;              ///< pyramid levels, >= 1
+  int ini_th_fast = 20;          ///< FAST threshold tried first, 1..255
+  int min_th_fast = 7;           ///< FAST threshold for cells where ini_th_fast finds nothing, 1..ini_th_fast
+  int cell_size = 30;            ///< FAST grid cell side in level pixels, >= 8
+  bool parallel_levels = false;  ///< process levels with cv::parallel_for_; the result is identical
+};
+
+/// ORB-SLAM2-style ORB extractor that spends its budget outside the rejection mask.
+class OrbExtractor {
+ public:
+  using Options = OrbExtractorOptions;
+
+  OrbExtractor();
+  explicit OrbExtractor(const Options& options);
+
+  /// `image` CV_8UC1 or CV_8UC3 (BGR); `mask` empty or CV_8UC1 of the image's size, non-zero = reject.
+  /// Throws InputError for an empty image, another type, or a mask of another size or type. A blank or
+  /// fully masked image yields no features.
+  OrbFeatures extract(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
+
+  const Options& options() const noexcept { return options_; }
+  /// scale_factor^level: how many level-0 pixels one pixel of `level` spans.
+  double scale(int level) const { return scales_.at(static_cast<std::size_t>(level)); }
+  /// scale(level)^2, the variance factor ORB-SLAM gives a measurement at that level.
+  double level_sigma2(int level) const { return scale(level) * scale(level); }
+
+ private:
+  Options options_;
+  std::vector<double> scales_;
+};
+
+/// Intensity-centroid orientation (degrees, [0, 360)) of the disc of radius 15 around `level_point`
+/// (rounded to a pixel) in a CV_8UC1 image; the point must lie at least 15 pixels inside.
+float intensity_centroid_angle(const cv::Mat& image, cv::Point2f level_point);
+
+/// rBRIEF descriptor of `level_point` (rounded to a pixel) rotated by `angle_degrees`, sampled from a
+/// smoothed CV_8UC1 level image; the point must lie at least kOrbEdge - 1 pixels inside. Writes
+/// kOrbDescriptorBytes bytes to `descriptor`; bit j of byte i compares pattern pair 8i + j.
+void compute_orb_descriptor(const cv::Mat& smoothed, cv::Point2f level_point, float angle_degrees,
+                            std::uint8_t* descriptor);
+
+/// The smoothing compute_orb_descriptor expects: 7x7 Gaussian, sigma 2, reflected border.
+cv::Mat smooth_for_orb(const cv::Mat& image);
+
+}  // namespace maskslam

@@ -1,0 +1,98 @@
+#pragma once
+
+// Linear (DLT) triangulation and the checks a monocular mapper applies to its result. A view is a pose
+// T_camera_world and a ray in that camera: a bearing, or a normalized image point (x, y, 1). Each view adds
+// the rows of ray x (R p + t) = 0; rays are scaled to unit length first so every view weighs the same.
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <span>
+
+#include "maskslam/geometry/se3.hpp"
+
+namespace maskslam {
+
+/// A pose and the ray along which that camera sees the point.
+struct TriangulationView {
+  SE3d T_camera_world;
+  /// Bearing or (x, y, 1) normalized image point, in the camera frame; need not be unit length.
+  Eigen::Vector3d ray;
+};
+
+/// DLT point from two or more views; std::nullopt when fewer than two views are given, a ray is zero, or
+/// the rays are parallel (the point is at infinity: its homogeneous weight vanishes).
+inline std::optional<Eigen::Vector3d> triangulate(std::span<const TriangulationView> views) {
+  if (views.size() < 2) return std::nullopt;
+  Eigen::MatrixXd A(3 * views.size(), 4);
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const double norm = views[i].ray.norm();
+    if (!(norm > 0) || !std::isfinite(norm)) return std::nullopt;
+    const Eigen::Matrix<double, 3, 4> P = views[i].T_camera_world.matrix3x4();
+    A.middleRows<3>(3 * static_cast<Eigen::Index>(i)) = hat(Eigen::Vector3d(views[i].ray / norm)) * P;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::Vector4d X = svd.matrixV().col(3);
+  // Rows are unit-scaled, so |w| against |xyz| measures how far from infinity the point is.
+  if (!(std::abs(X[3]) > 1e-12 * X.head<3>().norm())) return std::nullopt;
+  const Eigen::Vector3d p_world = X.head<3>() / X[3];
+  if (!p_world.allFinite()) return std::nullopt;
+  return p_world;
+}
+
+/// Two-view DLT point (see the span overload).
+inline std::optional<Eigen::Vector3d> triangulate(const SE3d& T_camera1_world, const Eigen::Vector3d& ray1,
+                                                  const SE3d& T_camera2_world, const Eigen::Vector3d& ray2) {
+  const TriangulationView views[2] = {{T_camera1_world, ray1}, {T_camera2_world, ray2}};
+  return triangulate(views);
+}
+
+/// Depth (z in the camera frame) of a world point.
+inline double depth_in(const SE3d& T_camera_world, const Eigen::Vector3d& p_world) {
+  return (T_camera_world * p_world).z();
+}
+
+/// Cosine of the angle at p_world between the rays to the two camera centres (1 = no parallax).
+inline double parallax_cosine(const Eigen::Vector3d& p_world, const SE3d& T_camera1_world,
+                              const SE3d& T_camera2_world) {
+  const Eigen::Vector3d r1 = p_world - T_camera1_world.inverse().translation();
+  const Eigen::Vector3d r2 = p_world - T_camera2_world.inverse().translation();
+  const double denominator = r1.norm() * r2.norm();
+  if (!(denominator > 0)) return 1.0;
+  return r1.dot(r2) / denominator;
+}
+
+/// Squared distance in the normalized image plane between the projection of p_world and the observed
+/// normalized point; +infinity when the point is not in front of the camera.
+inline double reprojection_error_sq(const SE3d& T_camera_world, const Eigen::Vector3d& p_world,
+                                    const Eigen::Vector2d& observed_normalized) {
+  const Eigen::Vector3d p_camera = T_camera_world * p_world;
+  if (!(p_camera.z() > 0)) return std::numeric_limits<double>::infinity();
+  return (p_camera.hnormalized() - observed_normalized).squaredNorm();
+}
+
+/// Limits a freshly triangulated point must meet (squared errors in normalized units).
+struct TriangulationChecks {
+  double max_reprojection_error_sq = std::numeric_limits<double>::infinity();
+  /// Points whose parallax cosine is at or above this are rejected (0.99998 is ORB-SLAM's ~0.36 degrees).
+  double max_parallax_cosine = 0.99998;
+};
+
+/// Two-view triangulation of normalized points that returns the point only when it lies in front of both
+/// cameras, reprojects within the limit in both, and has enough parallax.
+inline std::optional<Eigen::Vector3d> triangulate_checked(const SE3d& T_camera1_world, const Eigen::Vector2d& x1,
+                                                          const SE3d& T_camera2_world, const Eigen::Vector2d& x2,
+                                                          const TriangulationChecks& checks) {
+  const std::optional<Eigen::Vector3d> p_world =
+      triangulate(T_camera1_world, x1.homogeneous(), T_camera2_world, x2.homogeneous());
+  if (!p_world) return std::nullopt;
+  if (!(depth_in(T_camera1_world, *p_world) > 0) || !(depth_in(T_camera2_world, *p_world) > 0)) return std::nullopt;
+  if (!(parallax_cosine(*p_world, T_camera1_world, T_camera2_world) < checks.max_parallax_cosine)) return std::nullopt;
+  if (!(reprojection_error_sq(T_camera1_world, *p_world, x1) <= checks.max_reprojection_error_sq)) return std::nullopt;
+  if (!(reprojection_error_sq(T_camera2_world, *p_world, x2) <= checks.max_reprojection_error_sq)) return std::nullopt;
+  return p_world;
+}
+
+}  // namespace maskslam

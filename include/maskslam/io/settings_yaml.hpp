@@ -1,0 +1,60 @@
+#pragma once
+
+// Camera and feature settings in the YAML layout of ORB-SLAM2 and ORB-SLAM3, read with cv::FileStorage, so
+// a settings file a user already has for ORB-SLAM loads unchanged:
+//
+//   %YAML:1.0
+//   Camera.fx: 517.306408        # ORB-SLAM3 (File.version "1.0") writes Camera1.fx ... instead,
+//   Camera.fy: 516.469215        # with Camera.type: "PinHole"
+//   Camera.cx: 318.643040
+//   Camera.cy: 255.313989
+//   Camera.k1: 0.262383          # k1 k2 p1 p2 k3: optional, 0 when absent (as ORB-SLAM2 reads them)
+//   Camera.width: 640            # optional: ORB-SLAM2's TUM and KITTI files have no image size
+//   Camera.height: 480
+//   Camera.fps: 30.0
+//   Camera.RGB: 1                # 1: colour images are RGB, 0: BGR
+//   ORBextractor.nFeatures: 1000
+//   ORBextractor.scaleFactor: 1.2
+//   ORBextractor.nLevels: 8
+//   ORBextractor.iniThFAST: 20
+//   ORBextractor.minThFAST: 7
+//
+// fx fy cx cy are required; every other key falls back to the default below. A missing required key, a
+// value of the wrong type or out of range, and an unsupported Camera.type throw InputError naming the key
+// and the file. Keys this library does not use (Viewer.*, ThDepth, ...) are ignored.
+
+#include <string>
+
+#include "maskslam/geometry/camera.hpp"
+
+namespace maskslam {
+
+/// ORB extractor parameters, with ORB-SLAM2's defaults for a 640x480 camera.
+struct OrbSettings {
+  int n_features = 1000;
+  double scale_factor = 1.2;
+  int n_levels = 8;
+  int ini_th_fast = 20;
+  int min_th_fast = 7;
+};
+
+/// A camera and how to read its images. camera.width and camera.height are 0 when the file does not
+/// state them; the first image then decides.
+struct CameraSettings {
+  PinholeCamera camera;
+  double fps = 30;
+  bool rgb = true;
+  OrbSettings orb;
+};
+
+/// Reads an ORB-SLAM2/ORB-SLAM3 settings file.
+CameraSettings read_settings(const std::string& path);
+/// Reads settings from YAML text; `source` names it in error messages.
+CameraSettings read_settings_from_string(const std::string& yaml, const std::string& source);
+
+/// Writes ORB-SLAM2 format ("%YAML:1.0", Camera.*, ORBextractor.*), which ORB-SLAM2 and read_settings read.
+void write_settings(const std::string& path, const CameraSettings& settings);
+/// The text write_settings writes.
+std::string settings_to_string(const CameraSettings& settings);
+
+}  // namespace maskslam

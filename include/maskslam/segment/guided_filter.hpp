@@ -1,0 +1,14 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace maskslam {
+
+/// He, Sun and Tang's guided filter (TPAMI 2013): the output is locally an affine function of `guide`,
+/// q = a_k I + b_k averaged over the (2r+1)^2 windows k covering each pixel, with a_k = cov(I, p) /
+/// (var(I) + eps) and b_k = mean(p) - a_k mean(I). Windows are clipped at the image border (means over the
+/// pixels inside). `guide` and `input` are CV_32FC1 of one size; eps is in squared guide units.
+/// InputError for other types, mismatched sizes, radius < 1 or eps <= 0.
+cv::Mat guided_filter(const cv::Mat& guide, const cv::Mat& input, int radius, double eps);
+
+}  // namespace maskslam

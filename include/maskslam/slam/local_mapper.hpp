@@ -1,0 +1,60 @@
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/slam/backend_ref.hpp"
+#include "maskslam/slam/frame.hpp"
+#include "maskslam/slam/map.hpp"
+#include "maskslam/slam/system_config.hpp"
+
+namespace maskslam {
+
+/// ORB-SLAM2-style local mapping of one new keyframe: observations of its tracked points, culling of young
+/// points that are rarely found, triangulation of new points with covisible keyframes, fusion of duplicate
+/// points, local bundle adjustment over the covisibility window and culling of redundant keyframes.
+///
+/// Each step takes map.mutex() itself, and the bundle adjustment is solved with the mutex released (the
+/// problem is copied out and the result written back for the points and keyframes that still exist), so
+/// the tracker keeps running while the mapper optimises.
+class LocalMapper {
+ public:
+  /// Called, with the map locked, just before a keyframe is culled; the tracker re-anchors the frames
+  /// whose poses were stored relative to it.
+  using CullCallback = std::function<void(const KeyFrame& culled, const Map& map)>;
+
+  LocalMapper(Map& map, const PinholeCamera& camera, const MapperOptions& options, BackendRef backend);
+
+  /// Turns the frame into a keyframe of the map (its tracked points observed by it). Quick: the tracker
+  /// calls it inline so the new keyframe is its reference at once.
+  KeyFrameId insert_keyframe(const Frame& frame);
+  /// The mapping proper of an inserted keyframe; this is what runs on the mapper thread.
+  void map_keyframe(KeyFrameId keyframe);
+  /// Global bundle adjustment over every keyframe and point (the first keyframe fixed).
+  void optimize_global();
+
+  void set_cull_callback(CullCallback callback) { on_cull_ = std::move(callback); }
+  /// Keyframes and points removed by culling so far.
+  int culled_keyframes() const { return culled_keyframes_; }
+  int culled_points() const { return culled_points_; }
+
+ private:
+  void cull_recent_points(KeyFrameId current);
+  void triangulate_new_points(KeyFrameId current);
+  void fuse_duplicates(KeyFrameId current);
+  void local_bundle_adjustment(KeyFrameId current);
+  void cull_redundant_keyframes(KeyFrameId current);
+
+  Map& map_;
+  PinholeCamera camera_;
+  MapperOptions options_;
+  BackendRef backend_;
+  CullCallback on_cull_;
+  /// Points created by triangulation, still on probation.
+  std::vector<MapPointId> recent_points_;
+  int culled_keyframes_ = 0;
+  int culled_points_ = 0;
+};
+
+}  // namespace maskslam

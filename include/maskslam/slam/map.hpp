@@ -1,0 +1,81 @@
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "maskslam/slam/keyframe.hpp"
+#include "maskslam/slam/map_point.hpp"
+
+namespace maskslam {
+
+/// Keyframes, map points and the graphs between them (observations, covisibility, spanning tree).
+///
+/// Everything is addressed by id, never by pointer, so erasing a keyframe or point cannot leave a dangling
+/// reference: a stale id simply fails has_keyframe / has_point. Ids grow monotonically and the containers
+/// are ordered, so iteration order (and thus every result built from it) is deterministic.
+///
+/// The map does not lock itself: the tracker and the local mapper each hold mutex() around a composite
+/// update, which keeps an observation and its reverse link consistent as one step.
+class Map {
+ public:
+  /// The extractor's scale pyramid, needed to turn an observation's octave into a distance range.
+  explicit Map(double scale_factor = 1.2, int n_levels = 8);
+
+  /// Takes the keyframe, assigns its id and registers it as observer of the map points it references.
+  KeyFrameId add_keyframe(KeyFrame keyframe);
+  MapPointId add_map_point(const Eigen::Vector3d& position_world, KeyFrameId reference);
+  /// Links point and keypoint both ways; replaces whatever point the keypoint observed before.
+  void add_observation(MapPointId point, KeyFrameId keyframe, int keypoint_index);
+  /// Unlinks both ways; a point left with fewer than two observations is erased.
+  void erase_observation(MapPointId point, KeyFrameId keyframe);
+  void erase_map_point(MapPointId point);
+  /// Removes the keyframe, its observations and covisibility edges, and hands its children to the most
+  /// covisible remaining candidates so the spanning tree stays connected.
+  void erase_keyframe(KeyFrameId keyframe);
+  /// Moves every observation of `old_point` onto `new_point` (point fusion) and erases `old_point`.
+  void replace_map_point(MapPointId old_point, MapPointId new_point);
+
+  /// Recomputes the keyframe's covisibility edges (both directions) from shared map points, keeping edges
+  /// with at least `min_shared` points (and always the strongest one); sets the parent if there is none.
+  void update_covisibility(KeyFrameId keyframe, int min_shared = 15);
+  /// Up to n covisible keyframes, strongest first (ties by id).
+  std::vector<KeyFrameId> best_covisible(KeyFrameId keyframe, std::size_t n) const;
+  std::vector<KeyFrameId> covisible_at_least(KeyFrameId keyframe, int min_shared) const;
+  std::vector<KeyFrameId> children(KeyFrameId keyframe) const;
+
+  /// Chooses the point's most representative descriptor among its observations.
+  void update_descriptor(MapPointId point);
+  /// Recomputes mean viewing direction and scale-invariance distances from the observations.
+  void update_normal_and_depth(MapPointId point);
+  /// The pyramid level at which a point at `distance` metres is expected to be detected.
+  int predict_octave(const MapPoint& point, double distance) const;
+
+  bool has_keyframe(KeyFrameId id) const { return keyframes_.count(id) != 0; }
+  bool has_point(MapPointId id) const { return points_.count(id) != 0; }
+  KeyFrame& keyframe(KeyFrameId id);
+  const KeyFrame& keyframe(KeyFrameId id) const;
+  MapPoint& point(MapPointId id);
+  const MapPoint& point(MapPointId id) const;
+  const std::map<KeyFrameId, KeyFrame>& keyframes() const { return keyframes_; }
+  const std::map<MapPointId, MapPoint>& points() const { return points_; }
+  std::size_t keyframe_count() const { return keyframes_.size(); }
+  std::size_t point_count() const { return points_.size(); }
+
+  double scale_factor() const { return scale_factor_; }
+  int n_levels() const { return n_levels_; }
+  std::mutex& mutex() const { return mutex_; }
+  void clear();
+
+ private:
+  std::map<KeyFrameId, KeyFrame> keyframes_;
+  std::map<MapPointId, MapPoint> points_;
+  KeyFrameId next_keyframe_id_ = 0;
+  MapPointId next_point_id_ = 0;
+  double scale_factor_;
+  int n_levels_;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace maskslam

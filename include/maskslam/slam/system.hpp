@@ -1,0 +1,264 @@
+#pragma once
+
+/// The composition users instantiate: a segmenter marks untrusted pixels, a rejector drops keypoints on
+/// them, and the monocular core tracks and maps the rest with the backend's bundle adjustment.
+///
+///   using Slam = maskslam::System<maskslam::GroundTruthMasks, maskslam::MaskRejector, maskslam::CeresBackend>;
+///   Slam slam(camera, config);
+///   while (auto frame = sequence.next()) {
+///     const maskslam::TrackResult r = slam.track(*frame);
+///     if (r.state == maskslam::TrackingState::Lost) std::cerr << r.reason << "\n";
+///   }
+///   slam.finish();
+///   maskslam::write_tum_trajectory("trajectory.txt", slam.trajectory());
+///
+/// With config.deterministic the whole pipeline runs inline on the calling thread and a run is
+/// bit-for-bit repeatable; by default local mapping runs on its own thread and segmentation beside
+/// feature extraction.
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "maskslam/concepts/backend.hpp"
+#include "maskslam/concepts/rejector.hpp"
+#include "maskslam/concepts/segmenter.hpp"
+#include "maskslam/concepts/sequence.hpp"
+#include "maskslam/error.hpp"
+#include "maskslam/features/orb_extractor.hpp"
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/slam/backend_ref.hpp"
+#include "maskslam/slam/frame.hpp"
+#include "maskslam/slam/local_mapper.hpp"
+#include "maskslam/slam/map.hpp"
+#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/track_result.hpp"
+#include "maskslam/slam/tracker.hpp"
+#include "maskslam/trajectory.hpp"
+
+namespace maskslam {
+
+namespace detail {
+
+inline double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Validates an image handed to System::track; throws InputError naming what is wrong.
+void check_track_input(const cv::Mat& image, double timestamp, const PinholeCamera& camera,
+                       std::optional<double> previous_timestamp);
+/// Keeps the keypoints the rejector kept and fills the frame's undistorted and normalized coordinates,
+/// colours and search grid.
+Frame build_frame(const cv::Mat& image, const OrbFeatures& features, const std::vector<bool>& keep,
+                  const PinholeCamera& camera, std::uint64_t index, double timestamp);
+
+}  // namespace detail
+
+template <class S, class R, class B>
+class System {
+  static_assert(check_segmenter<S>(), "System<S, R, B>: S must model maskslam::Segmenter (concepts/segmenter.hpp)");
+  static_assert(check_feature_rejector<R>(),
+                "System<S, R, B>: R must model maskslam::FeatureRejector (concepts/rejector.hpp)");
+  static_assert(check_backend<B>(), "System<S, R, B>: B must model maskslam::Backend (concepts/backend.hpp)");
+
+ public:
+  using SegmenterType = S;
+  using RejectorType = R;
+  using BackendType = B;
+
+  /// Throws InputError when the camera fails PinholeCamera::validate() or the extractor options are invalid.
+  System(const PinholeCamera& camera, const SystemConfig& config, S segmenter = {}, R rejector = {}, B backend = {})
+      : camera_(validated(camera)),
+        config_(config),
+        segmenter_(std::move(segmenter)),
+        rejector_(std::move(rejector)),
+        backend_(std::move(backend)),
+        extractor_(config.extractor),
+        map_(config.extractor.scale_factor, config.extractor.n_levels),
+        tracker_(map_, camera_, config_, BackendRef(backend_)),
+        mapper_(map_, camera_, config_.mapper, BackendRef(backend_)) {
+    mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
+    if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
+  }
+
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+  ~System() { stop_mapper(); }
+
+  /// Tracks one image (CV_8UC1 or CV_8UC3 BGR, of the camera's size; timestamps in seconds, increasing).
+  /// `ground_truth_mask` is what GroundTruthMasks hands on. Throws InputError for an image or timestamp
+  /// that breaks these rules; a frame that cannot be tracked (blank, every keypoint rejected) is reported
+  /// as Lost or Initializing with the reason, never thrown.
+  TrackResult track(const cv::Mat& image, double timestamp, const cv::Mat* ground_truth_mask = nullptr) {
+    const auto start = std::chrono::steady_clock::now();
+    detail::check_track_input(image, timestamp, camera_, previous_timestamp_);
+    previous_timestamp_ = timestamp;
+
+    const SegmentationInput input{image, timestamp, ground_truth_mask};
+    cv::Mat mask;
+    OrbFeatures features;
+    double segmentation_ms = 0.0;
+    double extraction_ms = 0.0;
+    if (config_.deterministic || config_.extract_with_mask) {
+      auto t = std::chrono::steady_clock::now();
+      mask = segmenter_.segment(input);
+      segmentation_ms = detail::milliseconds_since(t);
+      t = std::chrono::steady_clock::now();
+      features = extractor_.extract(image, extraction_mask(mask));
+      extraction_ms = detail::milliseconds_since(t);
+    } else {
+      auto segmentation = std::async(std::launch::async, [&] {
+        const auto t = std::chrono::steady_clock::now();
+        cv::Mat m = segmenter_.segment(input);
+        return std::make_pair(m, detail::milliseconds_since(t));
+      });
+      const auto t = std::chrono::steady_clock::now();
+      features = extractor_.extract(image);
+      extraction_ms = detail::milliseconds_since(t);
+      std::tie(mask, segmentation_ms) = segmentation.get();
+    }
+
+    RejectionContext context;
+    context.image_size = image.size();
+    context.mask = mask;
+    context.descriptors = features.descriptors;
+    context.previous_keypoints = previous_features_.keypoints;
+    context.previous_descriptors = previous_features_.descriptors;
+    const std::vector<bool> keep = rejector_.keep(features.keypoints, context);
+
+    const auto tracking_start = std::chrono::steady_clock::now();
+    Frame frame = detail::build_frame(image, features, keep, camera_, frame_index_++, timestamp);
+    previous_features_ = std::move(features);
+    TrackResult result = tracker_.track(frame, mapper_idle());
+    if (result.new_keyframe) {
+      const KeyFrameId id = mapper_.insert_keyframe(frame);
+      {
+        std::lock_guard lock(map_.mutex());
+        tracker_.keyframe_inserted(id);
+      }
+      if (config_.deterministic) {
+        mapper_.map_keyframe(id);
+      } else {
+        std::lock_guard lock(queue_mutex_);
+        queue_.push_back(id);
+        queue_changed_.notify_one();
+      }
+    }
+    result.segmentation_ms = segmentation_ms;
+    result.extraction_ms = extraction_ms;
+    result.tracking_ms = detail::milliseconds_since(tracking_start);
+    result.total_ms = detail::milliseconds_since(start);
+    return result;
+  }
+
+  /// Tracks a Sequence frame, handing its ground-truth mask (if any) to the segmenter.
+  TrackResult track(const SequenceFrame& frame) {
+    return track(frame.image, frame.timestamp, frame.mask.empty() ? nullptr : &frame.mask);
+  }
+
+  /// Waits for the mapper to finish its queue, stops it and runs the final global bundle adjustment.
+  /// Call once at the end of a run, before reading the map or the trajectory for evaluation.
+  void finish() {
+    stop_mapper();
+    if (config_.global_ba_at_finish && !finished_) mapper_.optimize_global();
+    finished_ = true;
+  }
+
+  /// The map. While the mapper thread runs, hold map().mutex() when reading it.
+  const Map& map() const { return map_; }
+  /// Every tracked frame's T_world_camera (map frame, monocular scale), following the keyframes' latest poses.
+  Trajectory trajectory() const { return tracker_.trajectory(); }
+  /// The keyframes' T_world_camera in timestamp order.
+  Trajectory keyframe_trajectory() const {
+    std::lock_guard lock(map_.mutex());
+    Trajectory trajectory;
+    for (const auto& [id, keyframe] : map_.keyframes()) {
+      trajectory.push_back({keyframe.timestamp, keyframe.T_camera_world.inverse()});
+    }
+    return trajectory;
+  }
+  TrackingState state() const { return tracker_.state(); }
+  std::optional<std::uint64_t> initialization_frame() const { return tracker_.initialization_frame(); }
+  const PinholeCamera& camera() const { return camera_; }
+  const SystemConfig& config() const { return config_; }
+  const LocalMapper& mapper() const { return mapper_; }
+
+  S& segmenter() { return segmenter_; }
+  R& rejector() { return rejector_; }
+  B& backend() { return backend_; }
+
+ private:
+  static const PinholeCamera& validated(const PinholeCamera& camera) {
+    camera.validate();
+    return camera;
+  }
+
+  cv::Mat extraction_mask(const cv::Mat& mask) const {
+    if constexpr (ProvidesExtractionMask<R>) {
+      if (config_.extract_with_mask && !mask.empty()) return rejector_.extraction_mask(mask);
+    }
+    return cv::Mat();
+  }
+
+  bool mapper_idle() {
+    if (config_.deterministic) return true;
+    std::lock_guard lock(queue_mutex_);
+    return queue_.empty() && !mapper_busy_;
+  }
+
+  void run_mapper() {
+    std::unique_lock lock(queue_mutex_);
+    for (;;) {
+      queue_changed_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) return;
+      const KeyFrameId id = queue_.front();
+      queue_.pop_front();
+      mapper_busy_ = true;
+      lock.unlock();
+      mapper_.map_keyframe(id);
+      lock.lock();
+      mapper_busy_ = false;
+    }
+  }
+
+  void stop_mapper() {
+    if (!worker_.joinable()) return;
+    {
+      std::lock_guard lock(queue_mutex_);
+      stop_ = true;
+      queue_changed_.notify_one();
+    }
+    worker_.join();
+  }
+
+  PinholeCamera camera_;
+  SystemConfig config_;
+  S segmenter_;
+  R rejector_;
+  B backend_;
+  OrbExtractor extractor_;
+  Map map_;
+  Tracker tracker_;
+  LocalMapper mapper_;
+  OrbFeatures previous_features_;
+  std::optional<double> previous_timestamp_;
+  std::uint64_t frame_index_ = 0;
+  bool finished_ = false;
+
+  std::thread worker_;
+  std::mutex queue_mutex_;
+  std::condition_variable queue_changed_;
+  std::deque<KeyFrameId> queue_;
+  bool mapper_busy_ = false;
+  bool stop_ = false;
+};
+
+}  // namespace maskslam

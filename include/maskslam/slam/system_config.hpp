@@ -1,0 +1,74 @@
+#pragma once
+
+#include "maskslam/features/orb_extractor.hpp"
+
+namespace maskslam {
+
+/// Tracking settings; the defaults follow ORB-SLAM2's monocular tracker.
+struct TrackerOptions {
+  /// Initialisation needs at least this many keypoints in both frames and window matches between them.
+  int init_min_keypoints = 100;
+  int init_min_matches = 100;
+  /// Radius (pixels) of the initialisation window search around each keypoint's reference position.
+  float init_search_radius = 100.0f;
+  /// After initialisation the median scene depth of the first keyframe is scaled to this (map units).
+  double init_median_depth = 1.0;
+  /// Keypoint noise (pixels at level 0) assumed by the two-view model scores.
+  double init_pixel_sigma = 1.0;
+  /// Motion-model search radius = this x the keypoint's scale (doubled on a second attempt).
+  float motion_model_radius = 15.0f;
+  /// Local-map search radius = this x the predicted octave's scale (larger right after relocalisation).
+  float local_map_radius = 1.0f;
+  float relocalised_local_map_radius = 5.0f;
+  /// A pose is accepted with this many inlier matches after motion-only optimisation.
+  int min_pose_inliers = 10;
+  /// The frame is tracked when the local-map search ends with this many inliers.
+  int min_local_map_inliers = 30;
+  int min_relocalised_inliers = 50;
+  /// A keyframe is inserted once the frame tracks fewer than this fraction of its reference keyframe's
+  /// well-observed points, provided it still tracks more than min_keyframe_tracked.
+  double keyframe_tracked_ratio = 0.9;
+  int min_keyframe_tracked = 15;
+  /// A keyframe is forced after this many frames (0 = the camera fps) once the tracked ratio is low.
+  int max_frames_between_keyframes = 0;
+  /// No keyframe before this many frames have passed since the last one. The inline (deterministic)
+  /// mapper is always idle, so without a spacing every weak frame would become a keyframe; ORB-SLAM's
+  /// threaded mapper gets the same spacing from its own latency.
+  int min_frames_between_keyframes = 3;
+  /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
+  int reset_when_lost_below_keyframes = 5;
+};
+
+/// Local-mapping settings; defaults follow ORB-SLAM2's monocular mapper.
+struct MapperOptions {
+  /// Keyframes paired with a new keyframe for triangulation and point fusion.
+  int triangulation_neighbours = 10;
+  int fusion_neighbours = 10;
+  /// Largest local bundle-adjustment window (the new keyframe and its best covisible ones).
+  int local_window = 15;
+  /// A point is culled when found in fewer than this fraction of the frames that should have seen it.
+  double min_found_ratio = 0.25;
+  /// A keyframe is redundant when this fraction of its points is seen by at least three other keyframes.
+  double redundant_keyframe_ratio = 0.9;
+  /// The new keyframe's baseline to a neighbour, over the neighbour's median depth, must exceed this.
+  double min_baseline_depth_ratio = 0.01;
+};
+
+/// Everything System needs besides the camera and the policies.
+struct SystemConfig {
+  OrbExtractorOptions extractor;
+  TrackerOptions tracker;
+  MapperOptions mapper;
+  /// Camera frame rate, used to bound the frames between keyframes.
+  double fps = 30.0;
+  /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area
+  /// (segmentation then runs before extraction rather than beside it).
+  bool extract_with_mask = true;
+  /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
+  /// in order. The default runs the mapper on its own thread and segmentation beside extraction.
+  bool deterministic = false;
+  /// Global bundle adjustment over the whole map when the run finishes.
+  bool global_ba_at_finish = true;
+};
+
+}  // namespace maskslam

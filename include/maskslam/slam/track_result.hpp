@@ -1,0 +1,40 @@
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "maskslam/geometry/se3.hpp"
+
+namespace maskslam {
+
+enum class TrackingState { Initializing, Ok, Lost };
+
+inline const char* to_string(TrackingState state) {
+  switch (state) {
+    case TrackingState::Initializing: return "initializing";
+    case TrackingState::Ok: return "ok";
+    case TrackingState::Lost: return "lost";
+  }
+  return "unknown";
+}
+
+/// What System::track made of one image.
+struct TrackResult {
+  TrackingState state = TrackingState::Initializing;
+  /// Set when the frame was tracked (state Ok), in the map's world frame and arbitrary monocular scale.
+  std::optional<SE3d> T_world_camera;
+  /// While Initializing or Lost: why, in words ("too little parallax", "all keypoints rejected", ...).
+  std::string reason;
+  int keypoints_extracted = 0;
+  int keypoints_rejected = 0;
+  /// Map points matched in this frame that survived the pose optimisation.
+  int tracked_points = 0;
+  bool new_keyframe = false;
+  /// Wall time of the whole call and of its parts, milliseconds.
+  double total_ms = 0.0;
+  double segmentation_ms = 0.0;
+  double extraction_ms = 0.0;
+  double tracking_ms = 0.0;
+};
+
+}  // namespace maskslam

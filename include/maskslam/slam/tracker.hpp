@@ -1,0 +1,82 @@
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/slam/backend_ref.hpp"
+#include "maskslam/slam/frame.hpp"
+#include "maskslam/slam/map.hpp"
+#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/track_result.hpp"
+#include "maskslam/trajectory.hpp"
+
+namespace maskslam {
+
+/// Monocular tracking in the ORB-SLAM2 manner: two-view initialisation, then per frame a pose from the
+/// constant-velocity model (or the reference keyframe, or relocalisation when lost), refined against the
+/// local map, and the decision whether the frame becomes a keyframe.
+///
+/// Frame poses are stored relative to their reference keyframe, so that later bundle adjustment moves the
+/// whole trajectory with the map (as ORB-SLAM does); trajectory() composes them with the current poses.
+class Tracker {
+ public:
+  Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend);
+
+  /// Tracks one frame. `mapper_idle` says whether the local mapper could take a keyframe now. When the
+  /// result says new_keyframe, the caller hands `frame` (with its matches) to the mapper and then calls
+  /// keyframe_inserted with the id the mapper gave it.
+  TrackResult track(Frame& frame, bool mapper_idle);
+  void keyframe_inserted(KeyFrameId id);
+  /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
+  void reanchor(const KeyFrame& culled, const Map& map);
+
+  TrackingState state() const { return state_; }
+  /// Every tracked frame, T_world_camera, in timestamp order.
+  Trajectory trajectory() const;
+  /// Set once initialisation succeeded: the index of the frame that completed it.
+  std::optional<std::uint64_t> initialization_frame() const { return initialization_frame_; }
+  /// Forgets the map-relative state after the map was cleared; initialisation starts again.
+  void reset();
+
+ private:
+  struct FrameRecord {
+    double timestamp = 0.0;
+    KeyFrameId reference = 0;
+    SE3d T_camera_reference;
+  };
+
+  TrackResult initialize(Frame& frame);
+  bool track_with_motion_model(Frame& frame);
+  bool track_reference_keyframe(Frame& frame);
+  bool relocalize(Frame& frame);
+  bool track_local_map(Frame& frame, float radius_factor, int min_inliers);
+  /// Motion-only optimisation of frame.T_camera_world against its matched points; marks outliers and
+  /// returns the inlier count.
+  int optimize_pose(Frame& frame);
+  void discard_outliers(Frame& frame);
+  bool need_keyframe(const Frame& frame, bool mapper_idle) const;
+  double scale(int octave) const;
+
+  Map& map_;
+  PinholeCamera camera_;
+  SystemConfig config_;
+  BackendRef backend_;
+
+  TrackingState state_ = TrackingState::Initializing;
+  std::optional<Frame> init_reference_;
+  std::optional<Frame> last_frame_;
+  std::optional<SE3d> velocity_;  // T_current_last of the last two tracked frames
+  KeyFrameId reference_keyframe_ = 0;
+  std::uint64_t last_keyframe_frame_ = 0;
+  std::uint64_t last_relocalization_frame_ = 0;
+  std::optional<std::uint64_t> initialization_frame_;
+  int frames_lost_ = 0;
+
+  mutable std::mutex records_mutex_;
+  std::vector<FrameRecord> records_;
+};
+
+}  // namespace maskslam

@@ -1,0 +1,350 @@
+#include "maskslam/app/slam_app.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
+
+#include "maskslam/backend/ceres_backend.hpp"
+#include "maskslam/backend/no_backend.hpp"
+#include "maskslam/error.hpp"
+#include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/rpe.hpp"
+#include "maskslam/io/dataset.hpp"
+#include "maskslam/io/settings_yaml.hpp"
+#include "maskslam/io/trajectory_io.hpp"
+#include "maskslam/reject/chained_rejector.hpp"
+#include "maskslam/reject/epipolar_rejector.hpp"
+#include "maskslam/reject/mask_rejector.hpp"
+#include "maskslam/reject/no_rejector.hpp"
+#include "maskslam/segment/endoscope.hpp"
+#include "maskslam/segment/ground_truth.hpp"
+#include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/no_segmenter.hpp"
+#include "maskslam/segment/underwater.hpp"
+#include "maskslam/slam/system.hpp"
+
+namespace maskslam {
+namespace {
+
+struct Arguments {
+  std::string dataset;
+  std::string settings;
+  std::string segmenter;
+  std::string rejector;
+  std::string backend;
+  std::string out;
+  bool deterministic = false;
+  bool quiet = false;
+  long max_frames = -1;
+};
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void print_usage(const std::string& program, std::ostream& out) {
+  out << "usage: " << program
+      << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
+         "       [--segmenter none|gt|endoscope|motion|underwater] [--rejector none|mask|epipolar|mask+epipolar]\n"
+         "       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR\n";
+}
+
+Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
+  Arguments a;
+  a.segmenter = defaults.segmenter;
+  a.rejector = defaults.rejector;
+  a.backend = defaults.backend;
+  const auto value = [&](int& i) -> std::string {
+    if (i + 1 >= argc) throw UsageError(std::string(argv[i]) + " needs a value");
+    return argv[++i];
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--dataset") a.dataset = value(i);
+    else if (arg == "--settings") a.settings = value(i);
+    else if (arg == "--segmenter") a.segmenter = value(i);
+    else if (arg == "--rejector") a.rejector = value(i);
+    else if (arg == "--backend") a.backend = value(i);
+    else if (arg == "--out") a.out = value(i);
+    else if (arg == "--deterministic") a.deterministic = true;
+    else if (arg == "--quiet") a.quiet = true;
+    else if (arg == "--max-frames") {
+      const std::string v = value(i);
+      char* end = nullptr;
+      a.max_frames = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || a.max_frames < 0) throw UsageError("--max-frames takes a count, got " + v);
+    } else {
+      throw UsageError("unknown argument " + arg);
+    }
+  }
+  if (a.dataset.empty()) throw UsageError("--dataset is required");
+  if (a.out.empty()) throw UsageError("--out is required");
+  const auto one_of = [](const std::string& v, std::initializer_list<const char*> allowed, const char* what) {
+    for (const char* option : allowed) {
+      if (v == option) return;
+    }
+    throw UsageError(std::string("unknown ") + what + " " + v);
+  };
+  one_of(a.segmenter, {"none", "gt", "endoscope", "motion", "underwater"}, "segmenter");
+  one_of(a.rejector, {"none", "mask", "epipolar", "mask+epipolar"}, "rejector");
+  one_of(a.backend, {"ceres", "none"}, "backend");
+  return a;
+}
+
+// Where settings come from when --settings is absent: a TUM-layout folder carries camera.yaml.
+std::string settings_path(const Arguments& a) {
+  if (!a.settings.empty()) return a.settings;
+  const auto colon = a.dataset.find(':');
+  if (colon != std::string::npos && a.dataset.substr(0, colon) == "tum") {
+    const std::filesystem::path candidate = std::filesystem::path(a.dataset.substr(colon + 1)) / "camera.yaml";
+    if (std::filesystem::exists(candidate)) return candidate.string();
+  }
+  throw UsageError("--settings is required for " + a.dataset);
+}
+
+struct FrameStats {
+  double timestamp = 0.0;
+  TrackingState state = TrackingState::Initializing;
+  int extracted = 0;
+  int rejected = 0;
+  double tracking_ms = 0.0;
+  double total_ms = 0.0;
+};
+
+double median_of(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(values.size() / 2), values.end());
+  return values[values.size() / 2];
+}
+
+void write_ply(const std::filesystem::path& path, const Map& map) {
+  std::ofstream out(path);
+  if (!out) throw InputError("cannot write", path.string());
+  out << "ply\nformat ascii 1.0\nelement vertex " << map.point_count()
+      << "\nproperty float x\nproperty float y\nproperty float z\n"
+         "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
+  out << std::setprecision(9);
+  for (const auto& [id, point] : map.points()) {
+    const Eigen::Vector3d& p = point.position_world;
+    out << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << int(point.colour_bgr[2]) << ' ' << int(point.colour_bgr[1])
+        << ' ' << int(point.colour_bgr[0]) << '\n';
+  }
+}
+
+// Top view (x right, z up the picture) of the ground truth and of the estimate mapped into its frame.
+void write_plot(const std::filesystem::path& path, const Trajectory& ground_truth, const Trajectory& estimate,
+                const std::optional<Sim3d>& T_gt_est) {
+  std::vector<Eigen::Vector2d> gt, est;
+  for (const StampedPose& p : ground_truth) gt.emplace_back(p.T_world_camera.translation().x(), p.T_world_camera.translation().z());
+  for (const StampedPose& p : estimate) {
+    Eigen::Vector3d c = p.T_world_camera.translation();
+    if (T_gt_est) c = *T_gt_est * c;
+    est.emplace_back(c.x(), c.z());
+  }
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const auto* points : {&gt, &est}) {
+    for (const Eigen::Vector2d& p : *points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  constexpr int kSize = 800;
+  constexpr int kMargin = 40;
+  cv::Mat image(kSize, kSize, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double extent = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-9});
+  const auto to_pixel = [&](const Eigen::Vector2d& p) {
+    const double s = (kSize - 2 * kMargin) / extent;
+    return cv::Point(int(kMargin + (p.x() - lo.x()) * s), int(kSize - kMargin - (p.y() - lo.y()) * s));
+  };
+  const auto draw = [&](const std::vector<Eigen::Vector2d>& points, const cv::Scalar& colour) {
+    std::vector<cv::Point> pixels;
+    for (const Eigen::Vector2d& p : points) pixels.push_back(to_pixel(p));
+    if (pixels.size() >= 2) cv::polylines(image, pixels, false, colour, 2, cv::LINE_AA);
+  };
+  draw(gt, cv::Scalar(60, 160, 60));
+  draw(est, cv::Scalar(40, 40, 220));
+  cv::putText(image, "ground truth", {kMargin, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(60, 160, 60), 2);
+  cv::putText(image, T_gt_est ? "estimate (Sim3-aligned)" : "estimate", {kMargin + 170, 25}, cv::FONT_HERSHEY_SIMPLEX,
+              0.6, cv::Scalar(40, 40, 220), 2);
+  if (!cv::imwrite(path.string(), image)) throw InputError("cannot write", path.string());
+}
+
+void progress(std::size_t done, std::optional<std::size_t> total, const TrackResult& r) {
+  std::fprintf(stderr, "\r%zu", done);
+  if (total) std::fprintf(stderr, "/%zu", *total);
+  std::fprintf(stderr, " frames  %-12s %4d points  %6.1f ms", to_string(r.state), r.tracked_points, r.total_ms);
+  std::fflush(stderr);
+}
+
+template <class S, class R, class B>
+int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
+        std::optional<SequenceFrame> first) {
+  SystemConfig config;
+  config.deterministic = a.deterministic;
+  config.fps = settings.fps;
+  config.extractor.n_features = settings.orb.n_features;
+  config.extractor.scale_factor = settings.orb.scale_factor;
+  config.extractor.n_levels = settings.orb.n_levels;
+  config.extractor.ini_th_fast = settings.orb.ini_th_fast;
+  config.extractor.min_th_fast = settings.orb.min_th_fast;
+  System<S, R, B> slam(settings.camera, config);
+
+  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  std::vector<FrameStats> stats;
+  Trajectory ground_truth;
+  std::optional<SequenceFrame> frame = std::move(first);
+  while (frame && (a.max_frames < 0 || long(stats.size()) < a.max_frames)) {
+    if (frame->T_world_camera) ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
+    const TrackResult r = slam.track(*frame);
+    stats.push_back({frame->timestamp, r.state, r.keypoints_extracted, r.keypoints_rejected, r.tracking_ms, r.total_ms});
+    if (show_progress) progress(stats.size(), sequence.size(), r);
+    frame = sequence.next();
+  }
+  if (show_progress) std::fprintf(stderr, "\n");
+  slam.finish();
+
+  const std::filesystem::path out(a.out);
+  std::filesystem::create_directories(out);
+  const Trajectory trajectory = slam.trajectory();
+  write_tum_trajectory((out / "trajectory.txt").string(), trajectory);
+  write_tum_trajectory((out / "keyframes.txt").string(), slam.keyframe_trajectory());
+  write_ply(out / "map.ply", slam.map());
+
+  std::optional<AteResult> ate;
+  std::optional<RpeResult> rpe;
+  if (ground_truth.size() >= 3 && trajectory.size() >= 3) {
+    try {
+      ate = compute_ate(ground_truth, trajectory);
+      rpe = compute_rpe(ground_truth, trajectory);
+    } catch (const InputError& e) {
+      std::cerr << defaults.program << ": no trajectory error: " << e.what() << "\n";
+    }
+  }
+  write_plot(out / "trajectory.png", ground_truth, trajectory,
+             ate ? std::optional<Sim3d>(ate->T_gt_est) : std::optional<Sim3d>());
+
+  std::size_t tracked = 0;
+  std::vector<double> tracking_ms;
+  for (const FrameStats& s : stats) {
+    tracked += s.state == TrackingState::Ok;
+    tracking_ms.push_back(s.tracking_ms);
+  }
+  double mean_ms = 0.0;
+  for (double ms : tracking_ms) mean_ms += ms;
+  if (!tracking_ms.empty()) mean_ms /= double(tracking_ms.size());
+
+  std::ofstream json(out / "report.json");
+  json << std::setprecision(10) << "{\n"
+       << "  \"program\": \"" << defaults.program << "\",\n"
+       << "  \"dataset\": \"" << a.dataset << "\",\n"
+       << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
+       << a.backend << "\", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
+       << "  \"frames\": " << stats.size() << ",\n"
+       << "  \"tracked_frames\": " << tracked << ",\n"
+       << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"
+       << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
+       << "  \"map_points\": " << slam.map().point_count() << ",\n"
+       << "  \"initialization_frame\": ";
+  if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
+  json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
+  const auto array = [&](const char* name, auto get) {
+    json << "  \"" << name << "\": [";
+    for (std::size_t i = 0; i < stats.size(); ++i) json << (i ? "," : "") << get(stats[i]);
+    json << "],\n";
+  };
+  array("keypoints_extracted", [](const FrameStats& s) { return s.extracted; });
+  array("keypoints_rejected", [](const FrameStats& s) { return s.rejected; });
+  if (ate) {
+    json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
+         << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n
+         << ", \"alignment\": \"sim3\"},\n";
+  } else {
+    json << "  \"ate\": null,\n";
+  }
+  if (rpe) {
+    json << "  \"rpe\": {\"translation_rmse\": " << rpe->translation.rmse << ", \"rotation_rmse_rad\": "
+         << rpe->rotation.rmse << "}\n";
+  } else {
+    json << "  \"rpe\": null\n";
+  }
+  json << "}\n";
+
+  std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked, "
+            << slam.map().keyframe_count() << " keyframes, " << slam.map().point_count() << " map points";
+  if (ate) std::cout << ", ATE rmse " << ate->error.rmse << " (Sim3, n=" << ate->n << ")";
+  std::cout << ", mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
+            << defaults.program << ": outputs in " << out.string() << "\n";
+  return 0;
+}
+
+// Maps the runtime names onto System<S, R, B>, one policy at a time.
+template <class S, class R>
+int with_backend(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
+                 std::optional<SequenceFrame> f) {
+  if (a.backend == "none") return run<S, R, NoBackend>(a, d, s, c, std::move(f));
+  return run<S, R, CeresBackend>(a, d, s, c, std::move(f));
+}
+
+template <class S>
+int with_rejector(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
+                  std::optional<SequenceFrame> f) {
+  if (a.rejector == "none") return with_backend<S, NoRejector>(a, d, s, c, std::move(f));
+  if (a.rejector == "epipolar") return with_backend<S, EpipolarRejector>(a, d, s, c, std::move(f));
+  if (a.rejector == "mask+epipolar") {
+    return with_backend<S, ChainedRejector<MaskRejector, EpipolarRejector>>(a, d, s, c, std::move(f));
+  }
+  return with_backend<S, MaskRejector>(a, d, s, c, std::move(f));
+}
+
+int dispatch(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
+             std::optional<SequenceFrame> f) {
+  if (a.segmenter == "none") return with_rejector<NoSegmenter>(a, d, s, c, std::move(f));
+  if (a.segmenter == "endoscope") return with_rejector<EndoscopeSegmenter>(a, d, s, c, std::move(f));
+  if (a.segmenter == "motion") return with_rejector<MotionSegmenter>(a, d, s, c, std::move(f));
+  if (a.segmenter == "underwater") return with_rejector<UnderwaterSegmenter>(a, d, s, c, std::move(f));
+  return with_rejector<GroundTruthMasks>(a, d, s, c, std::move(f));
+}
+
+}  // namespace
+
+int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
+  Arguments arguments;
+  CameraSettings settings;
+  try {
+    arguments = parse(defaults, argc, argv);
+    settings = read_settings(settings_path(arguments));
+  } catch (const UsageError& e) {
+    std::cerr << defaults.program << ": " << e.what() << "\n";
+    print_usage(defaults.program, std::cerr);
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << defaults.program << ": " << e.what() << "\n";
+    return 1;
+  }
+  try {
+    AnySequence sequence = open_dataset(arguments.dataset);
+    std::optional<SequenceFrame> first = sequence.next();
+    if (!first) throw InputError("the dataset has no frames", arguments.dataset);
+    if (settings.camera.width == 0 || settings.camera.height == 0) {
+      settings.camera.width = first->image.cols;
+      settings.camera.height = first->image.rows;
+    }
+    return dispatch(arguments, defaults, sequence, settings, std::move(first));
+  } catch (const InputError& e) {
+    std::cerr << defaults.program << ": " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace maskslam

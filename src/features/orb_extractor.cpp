@@ -1,0 +1,503 @@
+#include "maskslam/features/orb_extractor.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <queue>
+#include <string>
+
+#include "maskslam/error.hpp"
+
+namespace maskslam {
+namespace {
+
+// The 256 point pairs (x1, y1, x2, y2) of rBRIEF learned by Rublee et al. (ORB, ICCV 2011), as published
+// with OpenCV and ORB-SLAM: bit i is set when the smoothed intensity at the first point is below the second.
+// clang-format off
+constexpr std::array<int, 256 * 4> kBriefPattern = {
+    8, -3, 9, 5, 4, 2, 7, -12, -11, 9, -8, 2, 7, -12, 12, -13,
+    2, -13, 2, 12, 1, -7, 1, 6, -2, -10, -2, -4, -13, -13, -11, -8,
+    -13, -3, -12, -9, 10, 4, 11, 9, -13, -8, -8, -9, -11, 7, -9, 12,
+    7, 7, 12, 6, -4, -5, -3, 0, -13, 2, -12, -3, -9, 0, -7, 5,
+    12, -6, 12, -1, -3, 6, -2, 12, -6, -13, -4, -8, 11, -13, 12, -8,
+    4, 7, 5, 1, 5, -3, 10, -3, 3, -7, 6, 12, -8, -7, -6, -2,
+    -2, 11, -1, -10, -13, 12, -8, 10, -7, 3, -5, -3, -4, 2, -3, 7,
+    -10, -12, -6, 11, 5, -12, 6, -7, 5, -6, 7, -1, 1, 0, 4, -5,
+    9, 11, 11, -13, 4, 7, 4, 12, 2, -1, 4, 4, -4, -12, -2, 7,
+    -8, -5, -7, -10, 4, 11, 9, 12, 0, -8, 1, -13, -13, -2, -8, 2,
+    -3, -2, -2, 3, -6, 9, -4, -9, 8, 12, 10, 7, 0, 9, 1, 3,
+    7, -5, 11, -10, -13, -6, -11, 0, 10, 7, 12, 1, -6, -3, -6, 12,
+    10, -9, 12, -4, -13, 8, -8, -12, -13, 0, -8, -4, 3, 3, 7, 8,
+    5, 7, 10, -7, -1, 7, 1, -12, 3, -10, 5, 6, 2, -4, 3, -10,
+    -13, 0, -13, 5, -13, -7, -12, 12, -13, 3, -11, 8, -7, 12, -4, 7,
+    6, -10, 12, 8, -9, -1, -7, -6, -2, -5, 0, 12, -12, 5, -7, 5,
+    3, -10, 8, -13, -7, -7, -4, 5, -3, -2, -1, -7, 2, 9, 5, -11,
+    -11, -13, -5, -13, -1, 6, 0, -1, 5, -3, 5, 2, -4, -13, -4, 12,
+    -9, -6, -9, 6, -12, -10, -8, -4, 10, 2, 12, -3, 7, 12, 12, 12,
+    -7, -13, -6, 5, -4, 9, -3, 4, 7, -1, 12, 2, -7, 6, -5, 1,
+    -13, 11, -12, 5, -3, 7, -2, -6, 7, -8, 12, -7, -13, -7, -11, -12,
+    1, -3, 12, 12, 2, -6, 3, 0, -4, 3, -2, -13, -1, -13, 1, 9,
+    7, 1, 8, -6, 1, -1, 3, 12, 9, 1, 12, 6, -1, -9, -1, 3,
+    -13, -13, -10, 5, 7, 7, 10, 12, 12, -5, 12, 9, 6, 3, 7, 11,
+    5, -13, 6, 10, 2, -12, 2, 3, 3, 8, 4, -6, 2, 6, 12, -13,
+    9, -12, 10, 3, -8, 4, -7, 9, -11, 12, -4, -6, 1, 12, 2, -8,
+    6, -9, 7, -4, 2, 3, 3, -2, 6, 3, 11, 0, 3, -3, 8, -8,
+    7, 8, 9, 3, -11, -5, -6, -4, -10, 11, -5, 10, -5, -8, -3, 12,
+    -10, 5, -9, 0, 8, -1, 12, -6, 4, -6, 6, -11, -10, 12, -8, 7,
+    4, -2, 6, 7, -2, 0, -2, 12, -5, -8, -5, 2, 7, -6, 10, 12,
+    -9, -13, -8, -8, -5, -13, -5, -2, 8, -8, 9, -13, -9, -11, -9, 0,
+    1, -8, 1, -2, 7, -4, 9, 1, -2, 1, -1, -4, 11, -6, 12, -11,
+    -12, -9, -6, 4, 3, 7, 7, 12, 5, 5, 10, 8, 0, -4, 2, 8,
+    -9, 12, -5, -13, 0, 7, 2, 12, -1, 2, 1, 7, 5, 11, 7, -9,
+    3, 5, 6, -8, -13, -4, -8, 9, -5, 9, -3, -3, -4, -7, -3, -12,
+    6, 5, 8, 0, -7, 6, -6, 12, -13, 6, -5, -2, 1, -10, 3, 10,
+    4, 1, 8, -4, -2, -2, 2, -13, 2, -12, 12, 12, -2, -13, 0, -6,
+    4, 1, 9, 3, -6, -10, -3, -5, -3, -13, -1, 1, 7, 5, 12, -11,
+    4, -2, 5, -7, -13, 9, -9, -5, 7, 1, 8, 6, 7, -8, 7, 6,
+    -7, -4, -7, 1, -8, 11, -7, -8, -13, 6, -12, -8, 2, 4, 3, 9,
+    10, -5, 12, 3, -6, -5, -6, 7, 8, -3, 9, -8, 2, -12, 2, 8,
+    -11, -2, -10, 3, -12, -13, -7, -9, -11, 0, -10, -5, 5, -3, 11, 8,
+    -2, -13, -1, 12, -1, -8, 0, 9, -13, -11, -12, -5, -10, -2, -10, 11,
+    -3, 9, -2, -13, 2, -3, 3, 2, -9, -13, -4, 0, -4, 6, -3, -10,
+    -4, 12, -2, -7, -6, -11, -4, 9, 6, -3, 6, 11, -13, 11, -5, 5,
+    11, 11, 12, 6, 7, -5, 12, -2, -1, 12, 0, 7, -4, -8, -3, -2,
+    -7, 1, -6, 7, -13, -12, -8, -13, -7, -2, -6, -8, -8, 5, -6, -9,
+    -5, -1, -4, 5, -13, 7, -8, 10, 1, 5, 5, -13, 1, 0, 10, -13,
+    9, 12, 10, -1, 5, -8, 10, -9, -1, 11, 1, -13, -9, -3, -6, 2,
+    -1, -10, 1, 12, -13, 1, -8, -10, 8, -11, 10, -6, 2, -13, 3, -6,
+    7, -13, 12, -9, -10, -10, -5, -7, -10, -8, -8, -13, 4, -6, 8, 5,
+    3, 12, 8, -13, -4, 2, -3, -3, 5, -13, 10, -12, 4, -13, 5, -1,
+    -9, 9, -4, 3, 0, 3, 3, -9, -12, 1, -6, 1, 3, 2, 4, -8,
+    -10, -10, -10, 9, 8, -13, 12, 12, -8, -12, -6, -5, 2, 2, 3, 7,
+    10, 6, 11, -8, 6, 8, 8, -12, -7, 10, -6, 5, -3, -9, -3, 9,
+    -1, -13, -1, 5, -3, -7, -3, 4, -8, -2, -8, 3, 4, 2, 12, 12,
+    2, -5, 3, 11, 6, -9, 11, -13, 3, -1, 7, 12, 11, -1, 12, 4,
+    -3, 0, -3, 6, 4, -11, 4, 12, 2, -4, 2, 1, -10, -6, -8, 1,
+    -13, 7, -11, 1, -13, 12, -11, -13, 6, 0, 11, -13, 0, -1, 1, 4,
+    -13, 3, -9, -2, -9, 8, -6, -3, -13, -6, -8, -2, 5, -9, 8, 10,
+    2, 7, 3, -9, -1, -6, -1, -1, 9, 5, 11, -2, 11, -3, 12, -8,
+    3, 0, 3, 5, -1, 4, 0, 10, 3, -6, 4, 5, -13, 0, -10, 5,
+    5, 8, 12, 11, 8, 9, 9, -6, 7, -4, 8, -12, -10, 4, -10, 9,
+    7, 3, 12, 4, 9, -7, 10, -2, 7, 0, 12, -2, -1, -6, 0, -11,
+};
+// clang-format on
+
+constexpr int kHalfPatch = kOrbPatchSize / 2;
+// FAST tests a ring of radius 3, so a cell is searched with this much image around it.
+constexpr int kFastRing = 3;
+
+// Half-widths of the orientation disc: the integer points with u^2 + v^2 <= r(r + 1), i.e. inside radius
+// r + 1/2. The set is symmetric under swapping u and v, so under a 90-degree image rotation the centroid
+// turns exactly with the image.
+constexpr std::array<int, kHalfPatch + 1> kDiscHalfWidth = [] {
+  std::array<int, kHalfPatch + 1> half_width{};
+  for (int v = 0; v <= kHalfPatch; ++v) {
+    int u = kHalfPatch;
+    while (u * u + v * v > kHalfPatch * (kHalfPatch + 1)) --u;
+    half_width[static_cast<std::size_t>(v)] = u;
+  }
+  return half_width;
+}();
+
+void require_inside(const cv::Mat& image, cv::Point2f point, int margin, const char* function) {
+  if (image.type() != CV_8UC1) {
+    throw InputError(std::string(function) + ": image must be CV_8UC1, got type " + std::to_string(image.type()));
+  }
+  const int x = cvRound(point.x);
+  const int y = cvRound(point.y);
+  if (!std::isfinite(point.x) || !std::isfinite(point.y) || x < margin || y < margin || x >= image.cols - margin ||
+      y >= image.rows - margin) {
+    throw InputError(std::string(function) + ": point (" + std::to_string(point.x) + ", " + std::to_string(point.y) +
+                     ") is not " + std::to_string(margin) + " pixels inside a " + std::to_string(image.cols) + "x" +
+                     std::to_string(image.rows) + " image");
+  }
+}
+
+// Answers "is this level-0 pixel rejected" and "is this whole level-0 rectangle rejected" in O(1).
+class MaskIndex {
+ public:
+  explicit MaskIndex(const cv::Mat& mask) : mask_(mask) {
+    if (mask_.empty()) return;
+    cv::Mat ones;
+    cv::compare(mask_, 0, ones, cv::CMP_NE);
+    ones /= 255;
+    cv::integral(ones, integral_, CV_32S);
+  }
+
+  bool masked_at(cv::Point2f level0) const {
+    if (mask_.empty()) return false;
+    const int x = std::clamp(cvRound(level0.x), 0, mask_.cols - 1);
+    const int y = std::clamp(cvRound(level0.y), 0, mask_.rows - 1);
+    return mask_.at<std::uint8_t>(y, x) != 0;
+  }
+
+  // [x0, x1) x [y0, y1) in level-0 pixels, clipped to the image.
+  bool fully_masked(int x0, int y0, int x1, int y1) const {
+    if (mask_.empty()) return false;
+    x0 = std::clamp(x0, 0, mask_.cols);
+    x1 = std::clamp(x1, 0, mask_.cols);
+    y0 = std::clamp(y0, 0, mask_.rows);
+    y1 = std::clamp(y1, 0, mask_.rows);
+    const long area = static_cast<long>(x1 - x0) * (y1 - y0);
+    const long masked = static_cast<long>(integral_.at<int>(y1, x1)) - integral_.at<int>(y0, x1) -
+                        integral_.at<int>(y1, x0) + integral_.at<int>(y0, x0);
+    return masked == area;
+  }
+
+ private:
+  cv::Mat mask_;
+  cv::Mat integral_;
+};
+
+// The level area where keypoints may lie, [x0, x1) x [y0, y1) in level pixels.
+struct DetectionArea {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+};
+
+DetectionArea detection_area(const cv::Mat& level) {
+  return {kOrbEdge, kOrbEdge, level.cols - kOrbEdge, level.rows - kOrbEdge};
+}
+
+// Appends the unmasked FAST corners of `cell` (a view with kFastRing pixels of context on every side),
+// shifted by `offset` into level coordinates; returns how many it appended.
+std::size_t detect_in_cell(const cv::Mat& cell, cv::Point2f offset, int threshold, double scale, const MaskIndex& mask,
+                           std::vector<cv::KeyPoint>& out) {
+  std::vector<cv::KeyPoint> corners;
+  cv::FAST(cell, corners, threshold, true);
+  const std::size_t before = out.size();
+  for (cv::KeyPoint& corner : corners) {
+    corner.pt += offset;
+    if (!mask.masked_at(corner.pt * static_cast<float>(scale))) out.push_back(corner);
+  }
+  return out.size() - before;
+}
+
+std::vector<cv::KeyPoint> detect_level(const cv::Mat& level, double scale, const MaskIndex& mask,
+                                       const OrbExtractorOptions& options) {
+  std::vector<cv::KeyPoint> corners;
+  const DetectionArea area = detection_area(level);
+  if (area.empty()) return corners;
+  const int width = area.x1 - area.x0;
+  const int height = area.y1 - area.y0;
+  const int n_cols = std::max(1, cvRound(static_cast<double>(width) / options.cell_size));
+  const int n_rows = std::max(1, cvRound(static_cast<double>(height) / options.cell_size));
+  for (int row = 0; row < n_rows; ++row) {
+    const int y0 = area.y0 + height * row / n_rows;
+    const int y1 = area.y0 + height * (row + 1) / n_rows;
+    for (int col = 0; col < n_cols; ++col) {
+      const int x0 = area.x0 + width * col / n_cols;
+      const int x1 = area.x0 + width * (col + 1) / n_cols;
+      // The level-0 pixels the cell's keypoints round to once scaled.
+      if (mask.fully_masked(static_cast<int>(std::floor(x0 * scale)), static_cast<int>(std::floor(y0 * scale)),
+                            static_cast<int>(std::ceil((x1 - 1) * scale)) + 1,
+                            static_cast<int>(std::ceil((y1 - 1) * scale)) + 1)) {
+        continue;
+      }
+      const cv::Mat cell = level(cv::Range(y0 - kFastRing, y1 + kFastRing), cv::Range(x0 - kFastRing, x1 + kFastRing));
+      const cv::Point2f offset(static_cast<float>(x0 - kFastRing), static_cast<float>(y0 - kFastRing));
+      if (detect_in_cell(cell, offset, options.ini_th_fast, scale, mask, corners) == 0) {
+        detect_in_cell(cell, offset, options.min_th_fast, scale, mask, corners);
+      }
+    }
+  }
+  return corners;
+}
+
+// Splits the budget over the levels in proportion to 1/scale_factor^level, the share of image a level
+// holds. A level with fewer corners than its share keeps them all and the rest is split again over the
+// others, so the total is min(n_features, corners found).
+std::vector<int> level_budgets(int n_features, double scale_factor, const std::vector<int>& capacity) {
+  const std::size_t n_levels = capacity.size();
+  std::vector<double> weight(n_levels);
+  for (std::size_t level = 0; level < n_levels; ++level)
+    weight[level] = std::pow(scale_factor, -static_cast<double>(level));
+  std::vector<int> budget(n_levels, 0);
+  std::vector<bool> settled(n_levels, false);
+  int remaining = n_features;
+  for (;;) {
+    double total_weight = 0.0;
+    for (std::size_t level = 0; level < n_levels; ++level) {
+      if (!settled[level]) total_weight += weight[level];
+    }
+    if (total_weight == 0.0) break;
+    std::vector<int> share(n_levels, 0);
+    double cumulative = 0.0;
+    int given = 0;
+    for (std::size_t level = 0; level < n_levels; ++level) {
+      if (settled[level]) continue;
+      cumulative += weight[level];
+      const int up_to = static_cast<int>(std::lround(remaining * cumulative / total_weight));
+      share[level] = up_to - given;
+      given = up_to;
+    }
+    bool capped = false;
+    for (std::size_t level = 0; level < n_levels; ++level) {
+      if (!settled[level] && share[level] >= capacity[level]) {
+        budget[level] = capacity[level];
+        remaining -= capacity[level];
+        settled[level] = true;
+        capped = true;
+      }
+    }
+    if (!capped) {
+      for (std::size_t level = 0; level < n_levels; ++level) {
+        if (!settled[level]) budget[level] = share[level];
+      }
+      break;
+    }
+  }
+  return budget;
+}
+
+struct QuadNode {
+  float x0, y0, x1, y1;
+  std::vector<int> members;
+};
+
+// Indices (ascending) of at most `budget` corners spread over `area`: the node holding most corners is
+// split into quadrants until there are `budget` non-empty nodes, then each node keeps its strongest corner.
+std::vector<int> distribute_quadtree(const std::vector<cv::KeyPoint>& corners, int budget, const DetectionArea& area) {
+  std::vector<int> kept;
+  if (budget <= 0) return kept;
+  if (corners.size() <= static_cast<std::size_t>(budget)) {
+    kept.resize(corners.size());
+    std::iota(kept.begin(), kept.end(), 0);
+    return kept;
+  }
+  std::vector<QuadNode> nodes;
+  std::vector<int> leaves;
+  // Most members first; among equals the older node, so the order of splits is fixed.
+  std::priority_queue<std::pair<std::size_t, int>> splittable;
+  const auto add_node = [&](QuadNode node) {
+    if (node.members.empty()) return;
+    const int id = static_cast<int>(nodes.size());
+    // Corners sit on integer pixels, so a node under one pixel wide and tall holds one unless two corners
+    // share a pixel; such a node cannot be split further.
+    const bool single = node.members.size() == 1 || (node.x1 - node.x0 <= 1.0f && node.y1 - node.y0 <= 1.0f);
+    nodes.push_back(std::move(node));
+    if (single) {
+      leaves.push_back(id);
+    } else {
+      splittable.emplace(nodes.back().members.size(), -id);
+    }
+  };
+
+  const float width = static_cast<float>(area.x1 - area.x0);
+  const float height = static_cast<float>(area.y1 - area.y0);
+  const int n_initial = std::max(1, static_cast<int>(std::lround(width / height)));
+  std::vector<QuadNode> initial(static_cast<std::size_t>(n_initial));
+  for (int i = 0; i < n_initial; ++i) {
+    initial[static_cast<std::size_t>(i)] = {area.x0 + width * static_cast<float>(i) / static_cast<float>(n_initial),
+                                            static_cast<float>(area.y0),
+                                            area.x0 + width * static_cast<float>(i + 1) / static_cast<float>(n_initial),
+                                            static_cast<float>(area.y1),
+                                            {}};
+  }
+  for (int index = 0; index < static_cast<int>(corners.size()); ++index) {
+    const float x = corners[static_cast<std::size_t>(index)].pt.x;
+    const int column = std::clamp(
+        static_cast<int>((x - static_cast<float>(area.x0)) * static_cast<float>(n_initial) / width), 0, n_initial - 1);
+    initial[static_cast<std::size_t>(column)].members.push_back(index);
+  }
+  for (QuadNode& node : initial) add_node(std::move(node));
+
+  while (!splittable.empty() && leaves.size() + splittable.size() < static_cast<std::size_t>(budget)) {
+    const int id = -splittable.top().second;
+    splittable.pop();
+    QuadNode parent = std::move(nodes[static_cast<std::size_t>(id)]);
+    const float mid_x = 0.5f * (parent.x0 + parent.x1);
+    const float mid_y = 0.5f * (parent.y0 + parent.y1);
+    std::array<QuadNode, 4> children = {
+        QuadNode{parent.x0, parent.y0, mid_x, mid_y, {}}, QuadNode{mid_x, parent.y0, parent.x1, mid_y, {}},
+        QuadNode{parent.x0, mid_y, mid_x, parent.y1, {}}, QuadNode{mid_x, mid_y, parent.x1, parent.y1, {}}};
+    for (const int member : parent.members) {
+      const cv::Point2f& pt = corners[static_cast<std::size_t>(member)].pt;
+      children[static_cast<std::size_t>((pt.x < mid_x ? 0 : 1) + (pt.y < mid_y ? 0 : 2))].members.push_back(member);
+    }
+    for (QuadNode& child : children) add_node(std::move(child));
+  }
+  while (!splittable.empty()) {
+    leaves.push_back(-splittable.top().second);
+    splittable.pop();
+  }
+
+  const auto stronger = [&](int a, int b) {
+    const float ra = corners[static_cast<std::size_t>(a)].response;
+    const float rb = corners[static_cast<std::size_t>(b)].response;
+    return ra != rb ? ra > rb : a < b;
+  };
+  for (const int id : leaves) {
+    const std::vector<int>& members = nodes[static_cast<std::size_t>(id)].members;
+    kept.push_back(*std::min_element(members.begin(), members.end(), stronger));
+  }
+  if (kept.size() > static_cast<std::size_t>(budget)) {
+    std::sort(kept.begin(), kept.end(), stronger);
+    kept.resize(static_cast<std::size_t>(budget));
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+}  // namespace
+
+float intensity_centroid_angle(const cv::Mat& image, cv::Point2f level_point) {
+  require_inside(image, level_point, kHalfPatch, "intensity_centroid_angle");
+  const int cx = cvRound(level_point.x);
+  const int cy = cvRound(level_point.y);
+  long m10 = 0;
+  long m01 = 0;
+  for (int v = -kHalfPatch; v <= kHalfPatch; ++v) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(cy + v);
+    const int half_width = kDiscHalfWidth[static_cast<std::size_t>(std::abs(v))];
+    for (int u = -half_width; u <= half_width; ++u) {
+      const int value = row[cx + u];
+      m10 += u * value;
+      m01 += v * value;
+    }
+  }
+  double degrees = std::atan2(static_cast<double>(m01), static_cast<double>(m10)) * 180.0 / CV_PI;
+  if (degrees < 0.0) degrees += 360.0;
+  const float angle = static_cast<float>(degrees);
+  return angle >= 360.0f ? 0.0f : angle;
+}
+
+void compute_orb_descriptor(const cv::Mat& smoothed, cv::Point2f level_point, float angle_degrees,
+                            std::uint8_t* descriptor) {
+  require_inside(smoothed, level_point, kOrbEdge - 1, "compute_orb_descriptor");
+  // Same float arithmetic and rounding as OpenCV's ORB, so the bits agree with cv::ORB on the same image.
+  const float angle = angle_degrees * static_cast<float>(CV_PI / 180.0);
+  const float a = std::cos(angle);
+  const float b = std::sin(angle);
+  const std::uint8_t* center = &smoothed.at<std::uint8_t>(cvRound(level_point.y), cvRound(level_point.x));
+  const int step = static_cast<int>(smoothed.step);
+  const auto sample = [&](std::size_t point) {
+    const int x = kBriefPattern[2 * point];
+    const int y = kBriefPattern[2 * point + 1];
+    return center[cvRound(static_cast<float>(x) * b + static_cast<float>(y) * a) * step +
+                  cvRound(static_cast<float>(x) * a - static_cast<float>(y) * b)];
+  };
+  for (std::size_t byte = 0; byte < static_cast<std::size_t>(kOrbDescriptorBytes); ++byte) {
+    int value = 0;
+    for (std::size_t bit = 0; bit < 8; ++bit) {
+      const std::size_t pair = 8 * byte + bit;
+      value |= static_cast<int>(sample(2 * pair) < sample(2 * pair + 1)) << bit;
+    }
+    descriptor[byte] = static_cast<std::uint8_t>(value);
+  }
+}
+
+cv::Mat smooth_for_orb(const cv::Mat& image) {
+  cv::Mat smoothed;
+  cv::GaussianBlur(image, smoothed, cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
+  return smoothed;
+}
+
+OrbExtractor::OrbExtractor() : OrbExtractor(Options{}) {}
+
+OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
+  const auto reject = [](const std::string& what) { throw InputError("OrbExtractor: " + what); };
+  if (options.n_features <= 0) reject("n_features must be positive, got " + std::to_string(options.n_features));
+  if (!(options.scale_factor > 1.0) || !std::isfinite(options.scale_factor)) {
+    reject("scale_factor must be a finite number above 1, got " + std::to_string(options.scale_factor));
+  }
+  if (options.n_levels < 1) reject("n_levels must be at least 1, got " + std::to_string(options.n_levels));
+  if (options.ini_th_fast < 1 || options.ini_th_fast > 255) {
+    reject("ini_th_fast must be in 1..255, got " + std::to_string(options.ini_th_fast));
+  }
+  if (options.min_th_fast < 1 || options.min_th_fast > options.ini_th_fast) {
+    reject("min_th_fast must be in 1..ini_th_fast, got " + std::to_string(options.min_th_fast));
+  }
+  if (options.cell_size < 8) reject("cell_size must be at least 8 pixels, got " + std::to_string(options.cell_size));
+  scales_.resize(static_cast<std::size_t>(options.n_levels));
+  scales_[0] = 1.0;
+  for (std::size_t level = 1; level < scales_.size(); ++level)
+    scales_[level] = scales_[level - 1] * options.scale_factor;
+}
+
+OrbFeatures OrbExtractor::extract(const cv::Mat& image, const cv::Mat& mask) const {
+  if (image.empty()) throw InputError("OrbExtractor::extract: empty image");
+  if (image.type() != CV_8UC1 && image.type() != CV_8UC3) {
+    throw InputError("OrbExtractor::extract: image must be CV_8UC1 or CV_8UC3, got type " +
+                     std::to_string(image.type()));
+  }
+  if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image.size())) {
+    throw InputError("OrbExtractor::extract: mask must be CV_8UC1 of the image size " + std::to_string(image.cols) +
+                     "x" + std::to_string(image.rows) + ", got type " + std::to_string(mask.type()) + " and size " +
+                     std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
+  }
+  OrbFeatures features;
+  const MaskIndex mask_index(mask);
+  if (mask_index.fully_masked(0, 0, image.cols, image.rows)) return features;
+
+  const std::size_t n_levels = scales_.size();
+  std::vector<cv::Mat> pyramid(n_levels);
+  if (image.type() == CV_8UC3) {
+    cv::cvtColor(image, pyramid[0], cv::COLOR_BGR2GRAY);
+  } else {
+    pyramid[0] = image;
+  }
+  for (std::size_t level = 1; level < n_levels; ++level) {
+    const cv::Size size(cvRound(image.cols / scales_[level]), cvRound(image.rows / scales_[level]));
+    if (size.width < 1 || size.height < 1) break;
+    cv::resize(pyramid[level - 1], pyramid[level], size, 0.0, 0.0, cv::INTER_LINEAR_EXACT);
+  }
+
+  const auto for_each_level = [&](const auto& body) {
+    if (options_.parallel_levels) {
+      cv::parallel_for_(cv::Range(0, static_cast<int>(n_levels)), [&](const cv::Range& range) {
+        for (int level = range.start; level < range.end; ++level) body(static_cast<std::size_t>(level));
+      });
+    } else {
+      for (std::size_t level = 0; level < n_levels; ++level) body(level);
+    }
+  };
+
+  std::vector<std::vector<cv::KeyPoint>> corners(n_levels);
+  for_each_level([&](std::size_t level) {
+    if (!pyramid[level].empty()) corners[level] = detect_level(pyramid[level], scales_[level], mask_index, options_);
+  });
+  std::vector<int> capacity(n_levels);
+  for (std::size_t level = 0; level < n_levels; ++level) capacity[level] = static_cast<int>(corners[level].size());
+  const std::vector<int> budget = level_budgets(options_.n_features, options_.scale_factor, capacity);
+
+  std::vector<std::vector<cv::KeyPoint>> level_keypoints(n_levels);
+  std::vector<cv::Mat> level_descriptors(n_levels);
+  for_each_level([&](std::size_t level) {
+    if (budget[level] == 0) return;
+    const std::vector<int> kept = distribute_quadtree(corners[level], budget[level], detection_area(pyramid[level]));
+    const cv::Mat smoothed = smooth_for_orb(pyramid[level]);
+    const float scale = static_cast<float>(scales_[level]);
+    std::vector<cv::KeyPoint>& keypoints = level_keypoints[level];
+    cv::Mat& descriptors = level_descriptors[level];
+    keypoints.reserve(kept.size());
+    descriptors.create(static_cast<int>(kept.size()), kOrbDescriptorBytes, CV_8UC1);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      const cv::KeyPoint& corner = corners[level][static_cast<std::size_t>(kept[i])];
+      const float angle = intensity_centroid_angle(pyramid[level], corner.pt);
+      compute_orb_descriptor(smoothed, corner.pt, angle, descriptors.ptr<std::uint8_t>(static_cast<int>(i)));
+      keypoints.emplace_back(corner.pt * scale, static_cast<float>(kOrbPatchSize) * scale, angle, corner.response,
+                             static_cast<int>(level));
+    }
+  });
+
+  int total = 0;
+  for (const std::vector<cv::KeyPoint>& keypoints : level_keypoints) total += static_cast<int>(keypoints.size());
+  if (total == 0) return features;
+  features.keypoints.reserve(static_cast<std::size_t>(total));
+  features.descriptors.create(total, kOrbDescriptorBytes, CV_8UC1);
+  for (std::size_t level = 0; level < n_levels; ++level) {
+    const int first = static_cast<int>(features.keypoints.size());
+    features.keypoints.insert(features.keypoints.end(), level_keypoints[level].begin(), level_keypoints[level].end());
+    if (!level_descriptors[level].empty()) {
+      level_descriptors[level].copyTo(
+          features.descriptors.rowRange(first, static_cast<int>(features.keypoints.size())));
+    }
+  }
+  return features;
+}
+
+}  // namespace maskslam

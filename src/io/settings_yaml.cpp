@@ -1,0 +1,184 @@
+#include "maskslam/io/settings_yaml.hpp"
+
+#include <climits>
+#include <cmath>
+#include <optional>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "maskslam/error.hpp"
+#include "maskslam/io/text_records.hpp"
+#include "maskslam/io/yaml_text.hpp"
+
+namespace maskslam {
+namespace {
+
+using detail::exact_decimal;
+
+class SettingsReader {
+ public:
+  SettingsReader(const std::string& yaml, const std::string& source)
+      : storage_(detail::open_yaml(yaml, source)), source_(source) {}
+
+  bool has(const std::string& key) const { return !storage_[key].empty() && !storage_[key].isNone(); }
+
+  std::optional<double> number(const std::string& key) const {
+    const cv::FileNode node = storage_[key];
+    if (node.empty() || node.isNone()) return std::nullopt;
+    const auto value = detail::yaml_number(node);
+    if (!value) fail(key, "must be a number");
+    if (!std::isfinite(*value)) fail(key, "must be finite");
+    return value;
+  }
+
+  double required_number(const std::string& key) const {
+    const auto value = number(key);
+    if (!value) fail(key, "is missing");
+    return *value;
+  }
+
+  std::optional<int> integer(const std::string& key) const {
+    const auto value = number(key);
+    if (!value) return std::nullopt;
+    if (*value != std::floor(*value) || *value < INT_MIN || *value > INT_MAX) fail(key, "must be an integer");
+    return static_cast<int>(*value);
+  }
+
+  std::optional<std::string> text(const std::string& key) const {
+    const cv::FileNode node = storage_[key];
+    if (node.empty() || node.isNone()) return std::nullopt;
+    if (!node.isString()) fail(key, "must be a string");
+    return static_cast<std::string>(node);
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw InputError("settings key " + key + " " + problem, source_);
+  }
+
+ private:
+  cv::FileStorage storage_;
+  std::string source_;
+};
+
+void read_into(const SettingsReader& reader, const std::string& key, double& value) {
+  if (const auto v = reader.number(key)) value = *v;
+}
+
+void read_into(const SettingsReader& reader, const std::string& key, int& value) {
+  if (const auto v = reader.integer(key)) value = *v;
+}
+
+void require(const SettingsReader& reader, bool condition, const std::string& key, const char* requirement) {
+  if (!condition) reader.fail(key, std::string("must be ") + requirement);
+}
+
+CameraSettings parse(const SettingsReader& reader) {
+  // ORB-SLAM3's versioned files number the cameras (Camera1.fx); older ones and ORB-SLAM2 use Camera.fx.
+  const std::string prefix = reader.has("Camera1.fx") ? "Camera1." : "Camera.";
+  if (const auto type = reader.text("Camera.type"); type && *type != "PinHole") {
+    reader.fail("Camera.type", "is \"" + *type + "\"; only \"PinHole\" is supported");
+  }
+  CameraSettings settings;
+  PinholeCamera& camera = settings.camera;
+  camera.fx = reader.required_number(prefix + "fx");
+  camera.fy = reader.required_number(prefix + "fy");
+  camera.cx = reader.required_number(prefix + "cx");
+  camera.cy = reader.required_number(prefix + "cy");
+  read_into(reader, prefix + "k1", camera.k1);
+  read_into(reader, prefix + "k2", camera.k2);
+  read_into(reader, prefix + "p1", camera.p1);
+  read_into(reader, prefix + "p2", camera.p2);
+  read_into(reader, prefix + "k3", camera.k3);
+  require(reader, camera.fx > 0, prefix + "fx", "positive");
+  require(reader, camera.fy > 0, prefix + "fy", "positive");
+
+  const bool has_width = reader.has("Camera.width");
+  const bool has_height = reader.has("Camera.height");
+  if (has_width != has_height) reader.fail(has_width ? "Camera.height" : "Camera.width", "is missing (the other is set)");
+  read_into(reader, "Camera.width", camera.width);
+  read_into(reader, "Camera.height", camera.height);
+  if (has_width) {
+    require(reader, camera.width > 0, "Camera.width", "positive");
+    require(reader, camera.height > 0, "Camera.height", "positive");
+  }
+
+  read_into(reader, "Camera.fps", settings.fps);
+  require(reader, settings.fps > 0, "Camera.fps", "positive");
+  if (const auto rgb = reader.integer("Camera.RGB")) {
+    require(reader, *rgb == 0 || *rgb == 1, "Camera.RGB", "0 or 1");
+    settings.rgb = *rgb == 1;
+  }
+
+  OrbSettings& orb = settings.orb;
+  read_into(reader, "ORBextractor.nFeatures", orb.n_features);
+  read_into(reader, "ORBextractor.scaleFactor", orb.scale_factor);
+  read_into(reader, "ORBextractor.nLevels", orb.n_levels);
+  read_into(reader, "ORBextractor.iniThFAST", orb.ini_th_fast);
+  read_into(reader, "ORBextractor.minThFAST", orb.min_th_fast);
+  require(reader, orb.n_features > 0, "ORBextractor.nFeatures", "positive");
+  require(reader, orb.scale_factor > 1, "ORBextractor.scaleFactor", "greater than 1");
+  require(reader, orb.n_levels >= 1, "ORBextractor.nLevels", "at least 1");
+  require(reader, orb.ini_th_fast > 0, "ORBextractor.iniThFAST", "positive");
+  require(reader, orb.min_th_fast > 0, "ORBextractor.minThFAST", "positive");
+  return settings;
+}
+
+// OpenCV's YAML reader types "500" as an integer; ORB-SLAM2 reads every camera value as a float either way,
+// but a real stays a real for tools that check the type.
+std::string yaml_real(double value) {
+  std::string text = exact_decimal(value);
+  if (text.find_first_of(".en") == std::string::npos) {
+    text += ".0";
+  } else if (const auto e = text.find('e'); e != std::string::npos && text.find('.') == std::string::npos) {
+    text.insert(e, ".0");
+  }
+  return text;
+}
+
+}  // namespace
+
+CameraSettings read_settings_from_string(const std::string& yaml, const std::string& source) {
+  return detail::translate_cv_errors(source, [&] { return parse(SettingsReader(yaml, source)); });
+}
+
+CameraSettings read_settings(const std::string& path) {
+  return read_settings_from_string(detail::read_text_file(path), path);
+}
+
+std::string settings_to_string(const CameraSettings& settings) {
+  const PinholeCamera& c = settings.camera;
+  std::ostringstream out;
+  out << "%YAML:1.0\n\n"
+      << "# Camera calibration and distortion parameters (OpenCV)\n"
+      << "Camera.fx: " << yaml_real(c.fx) << "\n"
+      << "Camera.fy: " << yaml_real(c.fy) << "\n"
+      << "Camera.cx: " << yaml_real(c.cx) << "\n"
+      << "Camera.cy: " << yaml_real(c.cy) << "\n\n"
+      << "Camera.k1: " << yaml_real(c.k1) << "\n"
+      << "Camera.k2: " << yaml_real(c.k2) << "\n"
+      << "Camera.p1: " << yaml_real(c.p1) << "\n"
+      << "Camera.p2: " << yaml_real(c.p2) << "\n"
+      << "Camera.k3: " << yaml_real(c.k3) << "\n\n";
+  if (c.width > 0 && c.height > 0) {
+    out << "Camera.width: " << c.width << "\n"
+        << "Camera.height: " << c.height << "\n\n";
+  }
+  out << "# Camera frames per second\n"
+      << "Camera.fps: " << yaml_real(settings.fps) << "\n\n"
+      << "# Color order of the images (0: BGR, 1: RGB. It is ignored if images are grayscale)\n"
+      << "Camera.RGB: " << (settings.rgb ? 1 : 0) << "\n\n"
+      << "ORBextractor.nFeatures: " << settings.orb.n_features << "\n"
+      << "ORBextractor.scaleFactor: " << yaml_real(settings.orb.scale_factor) << "\n"
+      << "ORBextractor.nLevels: " << settings.orb.n_levels << "\n"
+      << "ORBextractor.iniThFAST: " << settings.orb.ini_th_fast << "\n"
+      << "ORBextractor.minThFAST: " << settings.orb.min_th_fast << "\n";
+  return out.str();
+}
+
+void write_settings(const std::string& path, const CameraSettings& settings) {
+  auto out = detail::open_output(path);
+  out << settings_to_string(settings);
+  detail::finish_output(out, path);
+}
+
+}  // namespace maskslam

@@ -1,0 +1,359 @@
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "render_core.hpp"
+
+namespace maskslam::detail {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kNominalRadius = 0.020;
+constexpr double kSphereSpacing = 0.018;
+constexpr double kCameraSpeed = 0.012;
+constexpr double kViewRange = 0.11;          // spheres further along the centreline cannot be seen
+constexpr double kTissueTile = 0.126;        // metres covered by one tissue texture tile
+constexpr int kTissueSize = 2048;
+constexpr double kLightReference = 0.04;     // distance at which the lamp gives unit irradiance
+constexpr int kMaxInstruments = 3;
+constexpr int kTissueMaterial = 0;
+constexpr int kShaftMaterial = 1;
+constexpr int kJawMaterial = 2;
+
+struct LumenSphere {
+  Eigen::Vector3d center;
+  double radius = kNominalRadius;
+  double s = 0.0;  // arc length of the centre along the centreline
+  Eigen::Vector3d tangent, normal, binormal;
+};
+
+cv::Mat tissue_texture(std::mt19937& rng) {
+  const int n = kTissueSize;
+  const cv::Mat tone = tileable_fractal(n, 8, 6, rng);
+  cv::Mat bgr(n, n, CV_32FC3);
+  const cv::Vec3f pale(0.42f, 0.48f, 0.92f);
+  const cv::Vec3f deep(0.22f, 0.25f, 0.68f);
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      const float a = tone.at<float>(y, x);
+      bgr.at<cv::Vec3f>(y, x) = deep + a * (pale - deep);
+    }
+  }
+  // Vessels: branching random walks of thinning width, drawn as a darkness mask.
+  cv::Mat vessels = cv::Mat::zeros(n, n, CV_32F);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> turn(0.0, 0.35);
+  struct Branch {
+    cv::Point2d p;
+    double heading;
+    double width;
+    int steps;
+  };
+  std::vector<Branch> stack;
+  for (int tree = 0; tree < 70; ++tree) {
+    stack.push_back({{uniform(rng) * n, uniform(rng) * n}, uniform(rng) * 2 * kPi, 3.0 + 6.0 * uniform(rng), 40});
+    while (!stack.empty()) {
+      Branch b = stack.back();
+      stack.pop_back();
+      std::vector<cv::Point> line{cv::Point(cvRound(b.p.x), cvRound(b.p.y))};
+      for (int step = 0; step < b.steps && b.width >= 1.0; ++step) {
+        b.heading += turn(rng);
+        const double length = 12.0 + 18.0 * uniform(rng);
+        b.p += cv::Point2d(std::cos(b.heading), std::sin(b.heading)) * length;
+        line.emplace_back(cvRound(b.p.x), cvRound(b.p.y));
+        if (uniform(rng) < 0.12) stack.push_back({b.p, b.heading + (uniform(rng) < 0.5 ? 0.7 : -0.7), b.width * 0.7, 25});
+        b.width *= 0.985;
+      }
+      const int thickness = std::max(1, static_cast<int>(b.width));
+      const float darkness = static_cast<float>(0.5 + 0.5 * uniform(rng));
+      const cv::Rect bounds = cv::boundingRect(line) + cv::Size(2 * thickness + 2, 2 * thickness + 2) -
+                              cv::Point(thickness + 1, thickness + 1);
+      draw_wrapped(vessels, bounds, [&](cv::Point offset) {
+        std::vector<cv::Point> shifted(line);
+        for (auto& q : shifted) q += offset;
+        cv::polylines(vessels, shifted, false, cv::Scalar(darkness), thickness, cv::LINE_AA);
+      });
+    }
+  }
+  vessels = wrap_blur(cv::min(vessels, 1.0), 1.2);
+  // Follicles and pits: small bright and dark spots, the blobs ORB locks onto.
+  cv::Mat spots = cv::Mat::zeros(n, n, CV_32F);
+  for (int i = 0; i < 9000; ++i) {
+    const cv::Point c(static_cast<int>(uniform(rng) * n), static_cast<int>(uniform(rng) * n));
+    const cv::Size axes(2 + static_cast<int>(uniform(rng) * 6), 2 + static_cast<int>(uniform(rng) * 6));
+    const double value = uniform(rng) < 0.55 ? 0.5 : -0.45;
+    const double angle = uniform(rng) * 180.0;
+    const int extent = std::max(axes.width, axes.height) + 2;
+    draw_wrapped(spots, cv::Rect(c.x - extent, c.y - extent, 2 * extent + 1, 2 * extent + 1), [&](cv::Point offset) {
+      cv::ellipse(spots, c + offset, axes, angle, 0, 360, cv::Scalar(value), cv::FILLED, cv::LINE_AA);
+    });
+  }
+  spots = wrap_blur(spots, 1.0);
+  const cv::Mat grain = tileable_noise(n, 512, rng);
+  cv::Mat out(n, n, CV_8UC3);
+  const cv::Vec3f vessel_absorption(0.7f, 0.75f, 0.45f);
+  const cv::Vec3f follicle(0.75f, 0.85f, 1.0f);
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      cv::Vec3f c = bgr.at<cv::Vec3f>(y, x);
+      const float v = vessels.at<float>(y, x);
+      for (int k = 0; k < 3; ++k) c[k] *= 1.0f - v * vessel_absorption[k];
+      const float spot = spots.at<float>(y, x);
+      c = spot > 0 ? c + spot * (follicle - c) : c * (1.0f + spot);
+      c *= 0.9f + 0.2f * grain.at<float>(y, x);
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(c[0] * 255), cv::saturate_cast<uchar>(c[1] * 255),
+                                           cv::saturate_cast<uchar>(c[2] * 255));
+    }
+  }
+  return out;
+}
+
+// Brushed steel with dark graduation rings every 2.5 mm: instruments carry features of their own, the
+// kind a SLAM system without a mask would track.
+cv::Mat metal_texture(std::mt19937& rng) {
+  const int n = 256;
+  const cv::Mat streaks = tileable_noise(n, 128, rng);
+  cv::Mat brushed;
+  cv::resize(streaks(cv::Rect(0, 0, n, 2)), brushed, cv::Size(n, n), 0, 0, cv::INTER_NEAREST);
+  cv::Mat out(n, n, CV_8UC3);
+  for (int y = 0; y < n; ++y) {
+    const bool ring = (y % 64) < 10;
+    for (int x = 0; x < n; ++x) {
+      const float v = ring ? 0.12f : 0.75f + 0.25f * brushed.at<float>(y, x);
+      out.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<uchar>(v * 255));
+    }
+  }
+  return out;
+}
+
+class EndoscopeModel;
+
+class EndoscopeScene : public FrameScene {
+ public:
+  EndoscopeScene(const EndoscopeModel& model, std::vector<int> spheres) : model_(model), spheres_(std::move(spheres)) {}
+  void trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                         SurfaceHit& hit) const override;
+  cv::Vec3f shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, SurfaceHit& hit,
+                  double footprint) const override;
+
+ private:
+  const EndoscopeModel& model_;
+  std::vector<int> spheres_;
+};
+
+class EndoscopeModel : public SceneModel {
+ public:
+  explicit EndoscopeModel(const WorldOptions& options) : SceneModel("endoscope", options, 0.55) {
+    std::mt19937 rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 11));
+    std::uniform_real_distribution<double> uniform(0.0, 1.0);
+    const bool loop = options.path == CameraPath::Loop;
+    const double duration = options.frames / options.fps;
+    std::vector<Eigen::Vector3d> points;
+    if (loop) {
+      for (int i = 0; i < 12; ++i) {
+        const double a = 2 * kPi * i / 12;
+        points.emplace_back(0.085 * std::cos(a), 0.06 * std::sin(a), 0.01 * std::sin(2 * a));
+      }
+    } else {
+      const double length = kCameraSpeed * duration + 2 * kViewRange;
+      double yaw = 0.0, pitch = 0.0;
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      std::normal_distribution<double> turn(0.0, 0.3);
+      for (double s = 0.0; s <= length + 0.03; s += 0.03) {
+        points.push_back(p);
+        yaw += turn(rng);
+        pitch = std::clamp(0.7 * pitch + 0.5 * turn(rng), -0.4, 0.4);
+        p += 0.03 * Eigen::Vector3d(std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), std::sin(pitch));
+      }
+    }
+    centreline_ = SplinePath(points, loop);
+    start_s_ = loop ? 0.0 : kViewRange;
+    speed_ = loop ? centreline_.length() / duration : kCameraSpeed;
+    const int count = static_cast<int>(std::floor(centreline_.length() / kSphereSpacing));
+    for (int k = 0; k < count; ++k) {
+      LumenSphere sphere;
+      sphere.s = loop ? k * centreline_.length() / count : k * kSphereSpacing;
+      sphere.tangent = centreline_.tangent(sphere.s);
+      sphere.normal = sphere.tangent.cross(Eigen::Vector3d::UnitZ()).normalized();
+      sphere.binormal = sphere.normal.cross(sphere.tangent);
+      sphere.radius = kNominalRadius * (0.85 + 0.3 * uniform(rng));
+      sphere.center = centreline_.position(sphere.s) + 0.002 * (uniform(rng) - 0.5) * sphere.normal +
+                      0.002 * (uniform(rng) - 0.5) * sphere.binormal;
+      spheres_.push_back(sphere);
+    }
+    tissue_ = MipTexture(tissue_texture(rng), kTissueTile / kTissueSize);
+    metal_ = MipTexture(metal_texture(rng), 0.01 / 256);
+    materials_ = {{&tissue_, {1.0f, 1.0f, 1.0f}, 0.35f, 60.0f},
+                  {&metal_, {0.62f, 0.63f, 0.66f}, 0.9f, 30.0f},
+                  {&metal_, {0.30f, 0.30f, 0.32f}, 0.6f, 20.0f}};
+    instrument_count_ = std::clamp(options.object_count == 0 ? 2 : options.object_count, 1, kMaxInstruments);
+    for (int i = 0; i < kMaxInstruments; ++i) {
+      phases_[static_cast<std::size_t>(i)] = {2 * kPi * uniform(rng), 2 * kPi * uniform(rng), 2 * kPi * uniform(rng)};
+    }
+  }
+
+  SE3d T_world_camera(int frame) const override {
+    const double t = time(frame);
+    const double s = start_s_ + speed_ * t;
+    const Eigen::Vector3d tangent = centreline_.tangent(s);
+    const Eigen::Vector3d normal = tangent.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d binormal = normal.cross(tangent);
+    const auto wave = [&](double hertz, double phase) { return std::sin(2 * kPi * cycle_frequency(hertz) * t + phase); };
+    const Eigen::Vector3d position = centreline_.position(s) + 0.0025 * wave(0.111, 0.0) * normal +
+                                     0.002 * wave(0.078, 1.0) * binormal;
+    const Eigen::Vector3d ahead = centreline_.position(s + 0.015) - position;
+    Eigen::Matrix3d R = look_rotation(ahead, Eigen::Vector3d::UnitZ());
+    R = R * axis_rotation(Eigen::Vector3d::UnitY(), 0.10 * wave(0.144, 0.0)) *
+        axis_rotation(Eigen::Vector3d::UnitX(), 0.07 * wave(0.1, 2.0)) *
+        axis_rotation(Eigen::Vector3d::UnitZ(), 0.15 * wave(0.056, 0.0));
+    return SE3d(R, position);
+  }
+
+  std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const override {
+    const double s_camera = start_s_ + speed_ * time(frame);
+    std::vector<int> visible;
+    for (std::size_t k = 0; k < spheres_.size(); ++k) {
+      double ds = spheres_[k].s - s_camera;
+      if (centreline_.closed()) ds -= centreline_.length() * std::round(ds / centreline_.length());
+      if (std::abs(ds) < kViewRange) visible.push_back(static_cast<int>(k));
+    }
+    auto scene = std::make_unique<EndoscopeScene>(*this, std::move(visible));
+    if (options().moving_objects) add_instruments(frame, T_world_camera, reach, scene->solids);
+    return scene;
+  }
+
+  const std::vector<LumenSphere>& spheres() const { return spheres_; }
+  const std::vector<Material>& materials() const { return materials_; }
+
+ private:
+  // Instruments leave working channels beside the lens, aim at a wandering point ahead and open their jaws.
+  // The first half of `reach` is the insertion depth, the second half swaps in thicker instruments (3 to
+  // 5.4 mm radius at object_size 1), as close laparoscopic tools look.
+  void add_instruments(int frame, const SE3d& T_world_camera, double reach, std::vector<Solid>& solids) const {
+    if (reach <= 0.0) return;
+    const double insertion = 0.005 + 0.08 * std::min(1.0, 2.0 * reach);
+    const double t = time(frame) * options().object_speed;
+    const double radius = 0.003 * options().object_size * (1.0 + 1.6 * std::max(0.0, reach - 0.5));
+    static const Eigen::Vector3d kChannels[kMaxInstruments] = {
+        {0.008, 0.006, -0.005}, {-0.008, 0.006, -0.005}, {0.008, -0.006, -0.005}};
+    static const Eigen::Vector2d kAims[kMaxInstruments] = {{0.006, 0.004}, {-0.006, 0.004}, {0.004, -0.005}};
+    const Eigen::Matrix3d R_wc = T_world_camera.rotation();
+    for (int i = 0; i < instrument_count_; ++i) {
+      const auto& phase = phases_[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d aim(kAims[i].x() + 0.006 * std::sin(2 * kPi * 0.23 * t + phase[0]),
+                                kAims[i].y() + 0.006 * std::sin(2 * kPi * 0.17 * t + phase[1]), 0.045);
+      const Eigen::Vector3d axis_camera = (aim - kChannels[i]).normalized();
+      const Eigen::Vector3d base_world = T_world_camera * kChannels[i];
+      const Eigen::Vector3d axis_world = R_wc * axis_camera;
+      const Eigen::Matrix3d R_shaft = look_rotation(axis_world, R_wc * Eigen::Vector3d(0, -1, 0));
+      const int id = i + 1;
+      Solid shaft;
+      shaft.shape = Shape::Cylinder;
+      shaft.R_world_local = R_shaft;
+      shaft.center = base_world + 0.5 * insertion * axis_world;
+      shaft.half = Eigen::Vector3d(radius, radius, 0.5 * insertion);
+      shaft.instance = id;
+      shaft.material = kShaftMaterial;
+      solids.push_back(shaft);
+      const Eigen::Vector3d tip = base_world + insertion * axis_world;
+      const double opening = 0.15 + 0.2 * (1.0 + std::sin(2 * kPi * 0.4 * t + phase[2]));
+      const double jaw_length = 3.2 * radius;
+      const double jaw_thickness = 0.45 * radius;
+      for (const double side : {-1.0, 1.0}) {
+        Solid jaw;
+        jaw.shape = Shape::Box;
+        jaw.R_world_local = R_shaft * axis_rotation(Eigen::Vector3d::UnitX(), side * opening);
+        jaw.center = tip + jaw.R_world_local * Eigen::Vector3d(0.0, -side * 0.5 * jaw_thickness, 0.5 * jaw_length);
+        jaw.half = Eigen::Vector3d(0.7 * radius, 0.5 * jaw_thickness, 0.5 * jaw_length);
+        jaw.instance = id;
+        jaw.material = kJawMaterial;
+        solids.push_back(jaw);
+      }
+    }
+  }
+
+  SplinePath centreline_;
+  double start_s_ = 0.0;
+  double speed_ = kCameraSpeed;
+  std::vector<LumenSphere> spheres_;
+  MipTexture tissue_;
+  MipTexture metal_;
+  std::vector<Material> materials_;
+  int instrument_count_ = 2;
+  std::array<std::array<double, 3>, kMaxInstruments> phases_{};
+};
+
+// The lumen is the union of the spheres; seen from inside, the wall is where the ray's union of
+// overlapping sphere intervals that contains the camera ends.
+void EndoscopeScene::trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                       SurfaceHit& hit) const {
+  constexpr int kMaxIntervals = 64;
+  double t0[kMaxIntervals], t1[kMaxIntervals];
+  int owner[kMaxIntervals];
+  int n = 0;
+  const auto& spheres = model_.spheres();
+  for (const int k : spheres_) {
+    if (n == kMaxIntervals) break;
+    const LumenSphere& sphere = spheres[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d oc = origin - sphere.center;
+    const double b = oc.dot(direction);
+    const double disc = b * b - (oc.squaredNorm() - sphere.radius * sphere.radius);
+    if (disc <= 0) continue;
+    const double root = std::sqrt(disc);
+    if (-b + root <= 0) continue;
+    t0[n] = -b - root;
+    t1[n] = -b + root;
+    owner[n] = k;
+    ++n;
+  }
+  double end = 0.0;
+  int wall = -1;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (int i = 0; i < n; ++i) {
+      if (t0[i] <= end && t1[i] > end) {
+        end = t1[i];
+        wall = owner[i];
+        grew = true;
+      }
+    }
+  }
+  if (wall < 0 || end >= hit.t) return;
+  const LumenSphere& sphere = spheres[static_cast<std::size_t>(wall)];
+  const Eigen::Vector3d radial = (origin + end * direction - sphere.center) / sphere.radius;
+  hit.t = end;
+  hit.instance = kStaticInstance;
+  hit.normal = -radial;
+  const double around = std::atan2(radial.dot(sphere.binormal), radial.dot(sphere.normal));
+  hit.uv = Eigen::Vector2d(around * kTissueTile / (2 * kPi), sphere.s + sphere.radius * radial.dot(sphere.tangent));
+  hit.material = kTissueMaterial;
+}
+
+// A lamp at the lens: Lambertian with inverse-square falloff plus a Blinn-Phong highlight whose half vector
+// is the view direction; a soft shoulder keeps the near wall from clipping.
+cv::Vec3f EndoscopeScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& direction, SurfaceHit& hit,
+                                double footprint) const {
+  if (hit.material < 0) return {0.0f, 0.0f, 0.0f};
+  const Material& material = model_.materials()[static_cast<std::size_t>(hit.material)];
+  cv::Vec3f albedo = material.texture->sample(hit.uv.x(), hit.uv.y(), footprint);
+  for (int k = 0; k < 3; ++k) albedo[k] *= material.tint[k];
+  const double cos_incidence = std::max(0.0, -hit.normal.dot(direction));
+  const double distance = std::max(hit.t, 0.004);
+  const auto falloff = static_cast<float>(kLightReference * kLightReference / (distance * distance));
+  const auto diffuse = static_cast<float>(0.06 + cos_incidence) * falloff;
+  const auto highlight = static_cast<float>(material.specular * std::pow(cos_incidence, material.shininess)) * falloff;
+  cv::Vec3f out;
+  for (int k = 0; k < 3; ++k) out[k] = 255.0f * (1.0f - std::exp(-1.6f * (albedo[k] * diffuse + highlight)));
+  return out;
+}
+
+}  // namespace
+
+std::shared_ptr<const SceneModel> make_endoscope_model(const WorldOptions& options) {
+  return std::make_shared<EndoscopeModel>(options);
+}
+
+}  // namespace maskslam::detail

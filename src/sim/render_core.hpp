@@ -1,0 +1,192 @@
+#pragma once
+
+// Internals of the synthetic worlds: textures, solids, the camera-path spline, the per-frame scene
+// interface each world implements, and the ray-casting renderer they share.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/geometry/se3.hpp"
+#include "maskslam/sim/world.hpp"
+
+namespace maskslam::detail {
+
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// A tiling BGR texture with its mip pyramid, addressed in metres. Sampling picks the pyramid level whose
+// texel matches the pixel footprint, so distant surfaces neither alias nor shimmer from frame to frame.
+class MipTexture {
+ public:
+  MipTexture() = default;
+  // `bgr` is CV_8UC3 with power-of-two sides, seamless across its borders.
+  MipTexture(const cv::Mat& bgr, double metres_per_texel);
+
+  // BGR in [0, 1]; `footprint` is the pixel's size on the surface in metres.
+  cv::Vec3f sample(double u, double v, double footprint) const;
+
+ private:
+  std::vector<cv::Mat> levels_;
+  double texels_per_metre_ = 1.0;
+};
+
+// Tileable value noise in [0, 1]: a random grid of cells x cells, upsampled bicubically with wrap-around.
+cv::Mat tileable_noise(int size, int cells, std::mt19937& rng);
+// Sum of octaves of tileable_noise, weights halving, normalised to [0, 1].
+cv::Mat tileable_fractal(int size, int base_cells, int octaves, std::mt19937& rng);
+// Gaussian blur with wrap-around borders (cv::GaussianBlur has no BORDER_WRAP).
+cv::Mat wrap_blur(const cv::Mat& image, double sigma);
+// Draws a shape on a tiling canvas: `draw(offset)` is called for every copy of the shape, shifted by whole
+// tiles, whose bounding box `bounds` meets the canvas.
+template <class Draw>
+void draw_wrapped(cv::Mat& canvas, const cv::Rect& bounds, Draw draw) {
+  const cv::Rect area(0, 0, canvas.cols, canvas.rows);
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const cv::Point offset(dx * canvas.cols, dy * canvas.rows);
+      if (((bounds + offset) & area).area() > 0) draw(offset);
+    }
+  }
+}
+
+struct Material {
+  const MipTexture* texture = nullptr;
+  cv::Vec3f tint{1.0f, 1.0f, 1.0f};
+  float specular = 0.0f;
+  float shininess = 1.0f;
+};
+
+enum class Shape : std::uint8_t { Box, Ellipsoid, Cylinder };
+
+// A solid in its local frame: Box of half extents `half`; Ellipsoid of radii `half`; Cylinder along local z
+// of radius half.x() and half length half.z(), capped. Texture coordinates (metres) follow the local frame.
+struct Solid {
+  Shape shape = Shape::Box;
+  Eigen::Matrix3d R_world_local = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half = Eigen::Vector3d::Ones();
+  int instance = kStaticInstance;
+  int material = 0;
+};
+
+struct SurfaceHit {
+  double t = kInfinity;
+  int instance = kNoSurfaceInstance;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // world frame, facing the ray
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();      // texture coordinates in metres
+  int material = -1;
+  // A world-specific scalar carried from tracing to shading (paint coverage, surface index).
+  float extra = 0.0f;
+};
+
+// Replaces `hit` when the solid is hit in front of it.
+void intersect_solid(const Solid& solid, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                     SurfaceHit& hit);
+
+// One frame's scene as the renderer sees it: an environment traced analytically by the world, and solids
+// (static or moving) the renderer bins into screen tiles.
+class FrameScene {
+ public:
+  virtual ~FrameScene() = default;
+  // Nearest environment surface (tube wall, ground, terrain) along the ray if nearer than `hit`.
+  virtual void trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                 SurfaceHit& hit) const = 0;
+  // BGR colour in grey levels for the ray; `footprint` is the pixel size on the surface in metres. May set
+  // hit.instance to kNoSurfaceInstance where the surface shows no usable structure.
+  virtual cv::Vec3f shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, SurfaceHit& hit,
+                          double footprint) const = 0;
+
+  std::vector<Solid> solids;
+};
+
+// Instance ids, depth and colour of one frame.
+struct RenderBuffers {
+  cv::Mat image;      // CV_32FC3, grey levels
+  cv::Mat depth;      // CV_32FC1, metres
+  cv::Mat instances;  // CV_32SC1
+};
+
+// `untrusted(id)` decides which instances win an edge pixel: if any sample there sees one, the pixel takes
+// that sample's id and depth, so a mask built from the ids covers every pixel a moving object touches.
+using UntrustedPredicate = bool (*)(int instance);
+
+bool moving_instance(int instance);
+
+struct RenderSettings {
+  bool antialias = true;
+  bool vignetting = true;
+  bool shade = true;  // false: ids only (the dynamic-fraction controller's low-resolution passes)
+  UntrustedPredicate untrusted = moving_instance;
+};
+
+RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
+                           const RenderSettings& settings);
+
+// Uniform Catmull-Rom spline through control points, reparametrised by arc length.
+class SplinePath {
+ public:
+  SplinePath() = default;
+  SplinePath(std::vector<Eigen::Vector3d> points, bool closed);
+
+  double length() const { return length_; }
+  bool closed() const { return closed_; }
+  // Position at arc length s; wraps for a closed path, continues straight past the ends of an open one.
+  Eigen::Vector3d position(double s) const;
+  Eigen::Vector3d tangent(double s) const;
+
+ private:
+  Eigen::Vector3d evaluate(double u) const;
+  double parameter(double s) const;
+
+  std::vector<Eigen::Vector3d> points_;
+  bool closed_ = false;
+  std::vector<double> arc_;  // arc length at u = i / kSamplesPerSegment
+  double length_ = 0.0;
+};
+
+// Camera orientation looking along `forward` with `up` up: camera x right, y down, z forward.
+Eigen::Matrix3d look_rotation(const Eigen::Vector3d& forward, const Eigen::Vector3d& up);
+// Rotation of `angle` radians about a unit axis.
+Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle);
+
+// Everything a world knows for the whole sequence; build_scene assembles one frame from it.
+class SceneModel {
+ public:
+  SceneModel(std::string name, const WorldOptions& options, double focal_ratio);
+  virtual ~SceneModel() = default;
+
+  const std::string& name() const { return name_; }
+  const WorldOptions& options() const { return options_; }
+  const PinholeCamera& camera() const { return camera_; }
+
+  virtual SE3d T_world_camera(int frame) const = 0;
+  // The frame's scene with moving objects at `reach` in [0, 1] (none when options().moving_objects is off).
+  virtual std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const = 0;
+  // Ids the mask marks; moving objects by default.
+  virtual UntrustedPredicate untrusted() const;
+  // Burnt-in overlays after rendering (underwater telemetry); they set their pixels' ids.
+  virtual void decorate(int frame, const SE3d& T_world_camera, cv::Mat& image, cv::Mat& instances) const;
+
+  double time(int frame) const { return frame / options_.fps; }
+  // On a loop, `hertz` rounded to a whole number of cycles per sequence, so that camera wobbles end where
+  // they began; unchanged on an open path.
+  double cycle_frequency(double hertz) const;
+
+ private:
+  std::string name_;
+  WorldOptions options_;
+  PinholeCamera camera_;
+};
+
+std::shared_ptr<const SceneModel> make_endoscope_model(const WorldOptions& options);
+std::shared_ptr<const SceneModel> make_driving_model(const WorldOptions& options);
+std::shared_ptr<const SceneModel> make_underwater_model(const WorldOptions& options);
+
+}  // namespace maskslam::detail

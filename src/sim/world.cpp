@@ -1,0 +1,156 @@
+#include "maskslam/sim/world.hpp"
+
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <sstream>
+
+#include "maskslam/error.hpp"
+#include "maskslam/sim/driving_world.hpp"
+#include "maskslam/sim/endoscope_world.hpp"
+#include "maskslam/sim/underwater_world.hpp"
+#include "render_core.hpp"
+
+namespace maskslam {
+
+namespace {
+
+// The controller measures coverage on images this many times smaller than the output.
+constexpr int kCoverageDownscale = 8;
+constexpr int kBisectionSteps = 9;
+
+[[noreturn]] void reject(const char* name, double value, const char* requirement) {
+  std::ostringstream message;
+  message << "WorldOptions: " << name << " = " << value << " must be " << requirement;
+  throw InputError(message.str());
+}
+
+double fraction_of(const cv::Mat& instances, detail::UntrustedPredicate predicate) {
+  std::size_t count = 0;
+  for (int y = 0; y < instances.rows; ++y) {
+    const int* row = instances.ptr<int>(y);
+    for (int x = 0; x < instances.cols; ++x) count += predicate(row[x]) ? 1 : 0;
+  }
+  return static_cast<double>(count) / static_cast<double>(instances.total());
+}
+
+}  // namespace
+
+void WorldOptions::validate() const {
+  if (width < 32 || width > 8192) reject("width", width, "in [32, 8192]");
+  if (height < 32 || height > 8192) reject("height", height, "in [32, 8192]");
+  if (frames < 1) reject("frames", frames, "at least 1");
+  if (!(fps > 0) || !std::isfinite(fps)) reject("fps", fps, "positive");
+  if (object_count < 0 || object_count > 64) reject("object_count", object_count, "in [0, 64]");
+  if (!(object_speed >= 0) || !std::isfinite(object_speed)) reject("object_speed", object_speed, "finite and >= 0");
+  if (!(object_size > 0) || !std::isfinite(object_size)) reject("object_size", object_size, "finite and > 0");
+  if (!std::isfinite(dynamic_fraction) || dynamic_fraction >= 1.0)
+    reject("dynamic_fraction", dynamic_fraction, "below 1 (negative: uncontrolled)");
+  if (!(object_reach >= 0 && object_reach <= 1)) reject("object_reach", object_reach, "in [0, 1]");
+  if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) reject("noise_sigma", noise_sigma, "finite and >= 0");
+}
+
+World::World(std::shared_ptr<const detail::SceneModel> model) : model_(std::move(model)) {}
+
+const std::string& World::name() const { return model_->name(); }
+const WorldOptions& World::options() const { return model_->options(); }
+const PinholeCamera& World::camera() const { return model_->camera(); }
+int World::frame_count() const { return model_->options().frames; }
+double World::timestamp(int frame) const { return model_->time(frame); }
+
+SE3d World::T_world_camera(int frame) const {
+  if (frame < 0 || frame >= frame_count()) {
+    throw InputError("World " + name() + ": frame " + std::to_string(frame) + " outside [0, " +
+                     std::to_string(frame_count()) + ")");
+  }
+  return model_->T_world_camera(frame);
+}
+
+Trajectory World::trajectory() const {
+  Trajectory trajectory;
+  trajectory.reserve(static_cast<std::size_t>(frame_count()));
+  for (int i = 0; i < frame_count(); ++i) trajectory.push_back({timestamp(i), model_->T_world_camera(i)});
+  return trajectory;
+}
+
+double World::choose_reach(int frame, const SE3d& T_world_camera) const {
+  const WorldOptions& options = model_->options();
+  if (options.dynamic_fraction < 0) return options.object_reach;
+  PinholeCamera small = model_->camera();
+  small.width = std::max(8, small.width / kCoverageDownscale);
+  small.height = std::max(8, small.height / kCoverageDownscale);
+  const double sx = static_cast<double>(small.width) / model_->camera().width;
+  const double sy = static_cast<double>(small.height) / model_->camera().height;
+  small.fx *= sx;
+  small.fy *= sy;
+  small.cx = (small.cx + 0.5) * sx - 0.5;
+  small.cy = (small.cy + 0.5) * sy - 0.5;
+  detail::RenderSettings settings;
+  settings.antialias = false;
+  settings.shade = false;
+  const auto coverage = [&](double reach) {
+    const auto scene = model_->build_scene(frame, T_world_camera, reach);
+    return fraction_of(detail::render_scene(*scene, small, T_world_camera, settings).instances, detail::moving_instance);
+  };
+  // Coverage grows with the reach; bisect for the target.
+  double lo = 0.0;
+  double hi = 1.0;
+  if (coverage(hi) <= options.dynamic_fraction) return hi;
+  for (int step = 0; step < kBisectionSteps; ++step) {
+    const double mid = 0.5 * (lo + hi);
+    (coverage(mid) < options.dynamic_fraction ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+RenderedFrame World::render(int frame) const {
+  RenderedFrame out;
+  out.index = frame;
+  out.T_world_camera = T_world_camera(frame);
+  out.timestamp = timestamp(frame);
+  const WorldOptions& options = model_->options();
+  const double reach = options.moving_objects ? choose_reach(frame, out.T_world_camera) : 0.0;
+  const auto scene = model_->build_scene(frame, out.T_world_camera, reach);
+  detail::RenderSettings settings;
+  settings.antialias = options.antialias;
+  settings.vignetting = options.vignetting;
+  settings.untrusted = model_->untrusted();
+  detail::RenderBuffers buffers = detail::render_scene(*scene, model_->camera(), out.T_world_camera, settings);
+  if (options.noise_sigma > 0) {
+    // Serial and seeded per frame, so noise does not depend on the thread count or the rendering order.
+    cv::RNG rng(options.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);
+    cv::Mat noise(buffers.image.size(), CV_32FC3);
+    rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(options.noise_sigma));
+    buffers.image += noise;
+  }
+  buffers.image.convertTo(out.image, CV_8UC3);
+  model_->decorate(frame, out.T_world_camera, out.image, buffers.instances);
+  out.instances = buffers.instances;
+  out.depth = buffers.depth;
+  out.depth.setTo(0.0f, out.instances < kStaticInstance);
+  const detail::UntrustedPredicate untrusted = model_->untrusted();
+  out.mask = cv::Mat(out.instances.size(), CV_8UC1);
+  for (int y = 0; y < out.mask.rows; ++y) {
+    const int* ids = out.instances.ptr<int>(y);
+    auto* m = out.mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < out.mask.cols; ++x) m[x] = untrusted(ids[x]) ? 255 : 0;
+  }
+  out.dynamic_fraction = fraction_of(out.instances, detail::moving_instance);
+  out.mask_fraction = static_cast<double>(cv::countNonZero(out.mask)) / static_cast<double>(out.mask.total());
+  return out;
+}
+
+World make_world(const std::string& kind, const WorldOptions& options) {
+  if (kind == "endoscope") return EndoscopeWorld(options);
+  if (kind == "driving") return DrivingWorld(options);
+  if (kind == "underwater") return UnderwaterWorld(options);
+  throw InputError("unknown world '" + kind + "' (expected endoscope, driving or underwater)");
+}
+
+EndoscopeWorld::EndoscopeWorld(const WorldOptions& options)
+    : World((options.validate(), detail::make_endoscope_model(options))) {}
+DrivingWorld::DrivingWorld(const WorldOptions& options)
+    : World((options.validate(), detail::make_driving_model(options))) {}
+UnderwaterWorld::UnderwaterWorld(const WorldOptions& options)
+    : World((options.validate(), detail::make_underwater_model(options))) {}
+
+}  // namespace maskslam

@@ -1,0 +1,298 @@
+#include "maskslam/slam/local_mapper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "map_bundle.hpp"
+#include "maskslam/geometry/triangulation.hpp"
+#include "projection.hpp"
+
+namespace maskslam {
+namespace {
+
+constexpr int kStrictDistance = 50;
+constexpr double kChi2OneDof95 = 3.841;
+/// Fusion searches this many octave-scaled pixels around a projection (ORB-SLAM's Fuse).
+constexpr float kFusionRadius = 3.0f;
+
+Eigen::Vector2d normalized_of(const PinholeCamera& camera, const Eigen::Vector2d& undistorted_pixel) {
+  return {(undistorted_pixel.x() - camera.cx) / camera.fx, (undistorted_pixel.y() - camera.cy) / camera.fy};
+}
+
+double median_depth(const Map& map, const KeyFrame& keyframe) {
+  std::vector<double> depths;
+  for (MapPointId point : keyframe.map_points) {
+    if (point != kNoMapPoint && map.has_point(point)) {
+      depths.push_back(depth_in(keyframe.T_camera_world, map.point(point).position_world));
+    }
+  }
+  if (depths.empty()) return 0.0;
+  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
+  return depths[depths.size() / 2];
+}
+
+}  // namespace
+
+LocalMapper::LocalMapper(Map& map, const PinholeCamera& camera, const MapperOptions& options, BackendRef backend)
+    : map_(map), camera_(camera), options_(options), backend_(backend) {}
+
+KeyFrameId LocalMapper::insert_keyframe(const Frame& frame) {
+  std::lock_guard lock(map_.mutex());
+  const KeyFrameId id = map_.add_keyframe(make_keyframe(frame));
+  for (MapPointId point : map_.keyframe(id).map_points) {
+    if (point == kNoMapPoint || !map_.has_point(point)) continue;
+    map_.update_normal_and_depth(point);
+    map_.update_descriptor(point);
+  }
+  map_.update_covisibility(id);
+  return id;
+}
+
+void LocalMapper::map_keyframe(KeyFrameId keyframe) {
+  {
+    std::lock_guard lock(map_.mutex());
+    if (!map_.has_keyframe(keyframe)) return;
+    cull_recent_points(keyframe);
+    triangulate_new_points(keyframe);
+    fuse_duplicates(keyframe);
+  }
+  local_bundle_adjustment(keyframe);
+  std::lock_guard lock(map_.mutex());
+  if (map_.has_keyframe(keyframe)) cull_redundant_keyframes(keyframe);
+}
+
+void LocalMapper::cull_recent_points(KeyFrameId current) {
+  std::vector<MapPointId> still_recent;
+  for (MapPointId id : recent_points_) {
+    if (!map_.has_point(id)) continue;
+    const MapPoint& point = map_.point(id);
+    const KeyFrameId age = current - point.first_keyframe;
+    if (point.found_ratio() < options_.min_found_ratio || (age >= 2 && point.observations.size() <= 2)) {
+      map_.erase_map_point(id);
+      ++culled_points_;
+    } else if (age < 3) {
+      still_recent.push_back(id);
+    }
+  }
+  recent_points_ = std::move(still_recent);
+}
+
+void LocalMapper::triangulate_new_points(KeyFrameId current) {
+  const double scale_factor = map_.scale_factor();
+  const double focal = 0.5 * (camera_.fx + camera_.fy);
+  const double ratio_factor = 1.5 * scale_factor;
+  for (KeyFrameId neighbour_id : map_.best_covisible(current, std::size_t(options_.triangulation_neighbours))) {
+    const KeyFrame& kf1 = map_.keyframe(current);
+    const KeyFrame& kf2 = map_.keyframe(neighbour_id);
+    const Eigen::Vector3d c1 = kf1.camera_centre_world();
+    const Eigen::Vector3d c2 = kf2.camera_centre_world();
+    const double depth2 = median_depth(map_, kf2);
+    if (!(depth2 > 0) || (c2 - c1).norm() / depth2 < options_.min_baseline_depth_ratio) continue;
+
+    // Essential matrix of the pair in normalized coordinates: x2^T E x1 = 0.
+    const SE3d T_21 = kf2.T_camera_world * kf1.T_camera_world.inverse();
+    const Eigen::Matrix3d E = hat(T_21.translation()) * T_21.rotation();
+    const Eigen::Vector3d epipole = kf2.T_camera_world * c1;
+
+    std::vector<int> free2;
+    for (std::size_t j = 0; j < kf2.keypoints.size(); ++j) {
+      if (kf2.map_points[j] == kNoMapPoint || !map_.has_point(kf2.map_points[j])) free2.push_back(int(j));
+    }
+    std::vector<int> best_for2(kf2.keypoints.size(), -1);
+    std::vector<int> best_distance2(kf2.keypoints.size(), std::numeric_limits<int>::max());
+    for (std::size_t i = 0; i < kf1.keypoints.size(); ++i) {
+      if (kf1.map_points[i] != kNoMapPoint && map_.has_point(kf1.map_points[i])) continue;
+      const Eigen::Vector2d x1 = normalized_of(camera_, kf1.undistorted[i]);
+      const Eigen::Vector3d line = E * x1.homogeneous();
+      const double line_norm = line.head<2>().norm();
+      if (!(line_norm > 0)) continue;
+      const std::uint8_t* d1 = kf1.descriptors.ptr<std::uint8_t>(int(i));
+      int best = -1;
+      int best_distance = kStrictDistance + 1;
+      for (int j : free2) {
+        const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(j));
+        if (distance >= best_distance) continue;
+        const Eigen::Vector2d x2 = normalized_of(camera_, kf2.undistorted[std::size_t(j)]);
+        const double sigma = std::pow(scale_factor, kf2.keypoints[std::size_t(j)].octave);
+        // A match next to the epipole has no depth information: ORB-SLAM rejects it for monocular maps.
+        if (epipole.z() > 0) {
+          const Eigen::Vector2d e = epipole.hnormalized();
+          if ((x2 - e).norm() * focal < 10.0 * sigma) continue;
+        }
+        const double epipolar_pixels = std::abs(line.dot(x2.homogeneous())) / line_norm * focal;
+        if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * sigma * sigma) continue;
+        best = j;
+        best_distance = distance;
+      }
+      if (best >= 0 && best_distance < best_distance2[std::size_t(best)]) {
+        best_distance2[std::size_t(best)] = best_distance;
+        best_for2[std::size_t(best)] = int(i);
+      }
+    }
+
+    for (std::size_t j = 0; j < best_for2.size(); ++j) {
+      const int i = best_for2[j];
+      if (i < 0) continue;
+      const KeyFrame& a = map_.keyframe(current);
+      const KeyFrame& b = map_.keyframe(neighbour_id);
+      const int octave1 = a.keypoints[std::size_t(i)].octave;
+      const int octave2 = b.keypoints[j].octave;
+      const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
+      TriangulationChecks checks;
+      checks.max_reprojection_error_sq = 5.991 * sigma * sigma;
+      const std::optional<Eigen::Vector3d> p_world =
+          triangulate_checked(a.T_camera_world, normalized_of(camera_, a.undistorted[std::size_t(i)]), b.T_camera_world,
+                              normalized_of(camera_, b.undistorted[j]), checks);
+      if (!p_world) continue;
+      // The distance ratio must agree with the octave ratio, else the match is between different scales.
+      const double ratio_distance = (*p_world - c2).norm() / (*p_world - c1).norm();
+      const double ratio_octave = std::pow(scale_factor, octave1 - octave2);
+      if (ratio_distance * ratio_factor < ratio_octave || ratio_distance > ratio_octave * ratio_factor) continue;
+      const MapPointId point = map_.add_map_point(*p_world, current);
+      map_.add_observation(point, current, i);
+      map_.add_observation(point, neighbour_id, int(j));
+      map_.update_descriptor(point);
+      map_.update_normal_and_depth(point);
+      recent_points_.push_back(point);
+    }
+  }
+}
+
+namespace {
+
+// Projects `points` into `target` and, where a keypoint matches, merges: an unassociated keypoint
+// observes the point, an associated one means two points are one and the better observed survives.
+void fuse_into(Map& map, const PinholeCamera& camera, KeyFrameId target, const std::vector<MapPointId>& points) {
+  const KeyFrame& kf = map.keyframe(target);
+  std::vector<ProjectedPoint> projected;
+  std::vector<MapPointId> ids;
+  for (MapPointId id : points) {
+    if (!map.has_point(id) || map.point(id).observations.count(target)) continue;
+    const auto search = detail::project_for_search(map, map.point(id), kf.T_camera_world, camera, kFusionRadius);
+    if (!search) continue;
+    projected.push_back(*search);
+    ids.push_back(id);
+  }
+  if (projected.empty()) return;
+  const KeypointGrid grid(kf.keypoints, cv::Size(camera.width, camera.height));
+  MatcherOptions options;
+  options.max_distance = kStrictDistance;
+  options.ratio = 1.0f;
+  options.check_orientation = false;
+  const std::vector<cv::DMatch> matches = match_by_projection(
+      projected, detail::stack_descriptors(map, ids), FeatureView(kf.keypoints, kf.descriptors), grid, options);
+  const double scale_factor = map.scale_factor();
+  for (const cv::DMatch& m : matches) {
+    const MapPointId id = ids[std::size_t(m.queryIdx)];
+    if (!map.has_point(id) || !map.has_keyframe(target)) continue;
+    const KeyFrame& keyframe = map.keyframe(target);
+    const cv::KeyPoint& kp = keyframe.keypoints[std::size_t(m.trainIdx)];
+    const Eigen::Vector3d p_camera = keyframe.T_camera_world * map.point(id).position_world;
+    const Eigen::Vector2d error = camera.project(p_camera) - Eigen::Vector2d(kp.pt.x, kp.pt.y);
+    const double sigma = std::pow(scale_factor, kp.octave);
+    if (error.squaredNorm() > 5.991 * sigma * sigma) continue;
+    const MapPointId existing = keyframe.map_points[std::size_t(m.trainIdx)];
+    if (existing != kNoMapPoint && map.has_point(existing)) {
+      if (existing == id) continue;
+      if (map.point(existing).observations.size() >= map.point(id).observations.size()) {
+        map.replace_map_point(id, existing);
+      } else {
+        map.replace_map_point(existing, id);
+      }
+    } else if (!map.point(id).observations.count(target)) {
+      map.add_observation(id, target, m.trainIdx);
+    }
+  }
+}
+
+std::vector<MapPointId> points_of(const Map& map, KeyFrameId keyframe) {
+  std::vector<MapPointId> points;
+  for (MapPointId point : map.keyframe(keyframe).map_points) {
+    if (point != kNoMapPoint && map.has_point(point)) points.push_back(point);
+  }
+  return points;
+}
+
+}  // namespace
+
+void LocalMapper::fuse_duplicates(KeyFrameId current) {
+  const std::vector<KeyFrameId> neighbours = map_.best_covisible(current, std::size_t(options_.fusion_neighbours));
+  for (KeyFrameId neighbour : neighbours) {
+    if (map_.has_keyframe(neighbour)) fuse_into(map_, camera_, neighbour, points_of(map_, current));
+  }
+  std::set<MapPointId> candidates;
+  for (KeyFrameId neighbour : neighbours) {
+    if (!map_.has_keyframe(neighbour)) continue;
+    for (MapPointId point : points_of(map_, neighbour)) candidates.insert(point);
+  }
+  fuse_into(map_, camera_, current, std::vector<MapPointId>(candidates.begin(), candidates.end()));
+  for (MapPointId point : points_of(map_, current)) {
+    map_.update_descriptor(point);
+    map_.update_normal_and_depth(point);
+  }
+  map_.update_covisibility(current);
+}
+
+void LocalMapper::local_bundle_adjustment(KeyFrameId current) {
+  detail::MapBundle bundle;
+  {
+    std::lock_guard lock(map_.mutex());
+    if (!map_.has_keyframe(current)) return;
+    std::vector<KeyFrameId> window{current};
+    for (KeyFrameId id : map_.best_covisible(current, std::size_t(std::max(0, options_.local_window - 1)))) {
+      window.push_back(id);
+    }
+    // The oldest keyframe pins the gauge whenever it takes part.
+    const KeyFrameId oldest = map_.keyframes().begin()->first;
+    bundle = detail::build_bundle(map_, camera_, window, {oldest});
+  }
+  if (bundle.problem.observations.empty()) return;
+  const BundleSummary summary = backend_.optimize_local(bundle.problem);
+  std::lock_guard lock(map_.mutex());
+  detail::apply_bundle(map_, bundle, summary);
+}
+
+void LocalMapper::cull_redundant_keyframes(KeyFrameId current) {
+  const KeyFrameId oldest = map_.keyframes().begin()->first;
+  const std::vector<KeyFrameId> neighbours =
+      map_.best_covisible(current, map_.keyframe(current).covisibility.size());
+  for (KeyFrameId id : neighbours) {
+    if (id == oldest || id == current || !map_.has_keyframe(id)) continue;
+    const KeyFrame& kf = map_.keyframe(id);
+    if (!kf.has_parent) continue;
+    int points = 0;
+    int redundant = 0;
+    for (std::size_t i = 0; i < kf.map_points.size(); ++i) {
+      const MapPointId point = kf.map_points[i];
+      if (point == kNoMapPoint || !map_.has_point(point)) continue;
+      ++points;
+      const int octave = kf.keypoints[i].octave;
+      int observers = 0;
+      for (const auto& [other, index] : map_.point(point).observations) {
+        if (other == id || !map_.has_keyframe(other)) continue;
+        // Only observers at the same or a finer scale make this one redundant.
+        if (map_.keyframe(other).keypoints[std::size_t(index)].octave <= octave + 1) ++observers;
+        if (observers >= 3) break;
+      }
+      redundant += observers >= 3;
+    }
+    if (points > 0 && redundant > options_.redundant_keyframe_ratio * points) {
+      if (on_cull_) on_cull_(kf, map_);
+      map_.erase_keyframe(id);
+      ++culled_keyframes_;
+    }
+  }
+}
+
+void LocalMapper::optimize_global() {
+  std::lock_guard lock(map_.mutex());
+  if (map_.keyframe_count() < 2) return;
+  std::vector<KeyFrameId> all;
+  for (const auto& [id, keyframe] : map_.keyframes()) all.push_back(id);
+  detail::MapBundle bundle = detail::build_bundle(map_, camera_, all, {all.front()});
+  detail::apply_bundle(map_, bundle, backend_.optimize_global(bundle.problem));
+}
+
+}  // namespace maskslam

@@ -1,0 +1,22 @@
+#pragma once
+
+// Where a map point should appear in a frame, and how far to search for it. Internal to the SLAM core.
+
+#include <optional>
+
+#include "maskslam/features/matcher.hpp"
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/slam/map.hpp"
+
+namespace maskslam::detail {
+
+/// The point's projection into a camera at T_camera_world, when it lies in front, inside the image, within
+/// its scale-invariance distances (with ORB-SLAM's 0.8 / 1.2 slack) and seen at most 60 degrees off its
+/// mean viewing direction. The radius is radius_factor x the predicted octave's scale.
+std::optional<ProjectedPoint> project_for_search(const Map& map, const MapPoint& point, const SE3d& T_camera_world,
+                                                 const PinholeCamera& camera, float radius_factor);
+
+/// Stacks the descriptors of the given points, one row each, as the matcher takes them.
+cv::Mat stack_descriptors(const Map& map, const std::vector<MapPointId>& points);
+
+}  // namespace maskslam::detail

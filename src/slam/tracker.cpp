@@ -1,0 +1,508 @@
+#include "maskslam/slam/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "map_bundle.hpp"
+#include "maskslam/geometry/pnp.hpp"
+#include "maskslam/geometry/two_view.hpp"
+#include "projection.hpp"
+
+namespace maskslam {
+namespace {
+
+// ORB-SLAM's descriptor thresholds: strict for unguided matching, loose when the geometry guides the search.
+constexpr int kStrictDistance = 50;
+constexpr int kGuidedDistance = 100;
+
+// Local keyframes for local-map tracking: enough to cover the view, bounded so the cost stays flat.
+constexpr std::size_t kMaxLocalKeyframes = 80;
+constexpr std::size_t kLocalNeighbours = 10;
+
+}  // namespace
+
+Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend)
+    : map_(map), camera_(camera), config_(config), backend_(backend) {}
+
+double Tracker::scale(int octave) const { return std::pow(map_.scale_factor(), octave); }
+
+void Tracker::reset() {
+  state_ = TrackingState::Initializing;
+  init_reference_.reset();
+  last_frame_.reset();
+  velocity_.reset();
+  initialization_frame_.reset();
+  frames_lost_ = 0;
+  std::lock_guard lock(records_mutex_);
+  records_.clear();
+}
+
+TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
+  TrackResult result;
+  result.keypoints_extracted = frame.extracted;
+  result.keypoints_rejected = frame.rejected;
+  frame.map_points.assign(frame.size(), kNoMapPoint);
+  frame.outlier.assign(frame.size(), false);
+  frame.has_pose = false;
+
+  if (state_ == TrackingState::Initializing) {
+    TrackResult init = initialize(frame);
+    init.keypoints_extracted = result.keypoints_extracted;
+    init.keypoints_rejected = result.keypoints_rejected;
+    return init;
+  }
+
+  std::unique_lock lock(map_.mutex());
+  bool tracked = false;
+  bool relocalized = false;
+  if (state_ == TrackingState::Ok) {
+    if (velocity_ && frame.index > last_relocalization_frame_ + 1) tracked = track_with_motion_model(frame);
+    if (!tracked) tracked = track_reference_keyframe(frame);
+    if (!tracked) result.reason = "neither the motion model nor the reference keyframe gave a pose";
+  } else {
+    relocalized = tracked = relocalize(frame);
+    if (!tracked) result.reason = "relocalisation found no keyframe that explains the frame";
+  }
+  if (tracked) {
+    const float radius = relocalized ? config_.tracker.relocalised_local_map_radius : config_.tracker.local_map_radius;
+    const int needed = relocalized ? config_.tracker.min_relocalised_inliers : config_.tracker.min_local_map_inliers;
+    tracked = track_local_map(frame, radius, needed);
+    if (!tracked) result.reason = "too few inliers against the local map";
+  }
+  if (frame.size() == 0) result.reason = "no keypoints left after rejection";
+
+  if (!tracked) {
+    state_ = TrackingState::Lost;
+    result.state = TrackingState::Lost;
+    velocity_.reset();
+    ++frames_lost_;
+    if (map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
+      map_.clear();
+      lock.unlock();
+      reset();
+      result.reason += "; the young map was reset and initialisation restarts";
+    }
+    return result;
+  }
+
+  if (relocalized) last_relocalization_frame_ = frame.index;
+  state_ = TrackingState::Ok;
+  frames_lost_ = 0;
+  frame.has_pose = true;
+  if (last_frame_ && last_frame_->has_pose) velocity_ = frame.T_camera_world * last_frame_->T_camera_world.inverse();
+  {
+    std::lock_guard records_lock(records_mutex_);
+    records_.push_back({frame.timestamp, reference_keyframe_,
+                        frame.T_camera_world * map_.keyframe(reference_keyframe_).T_camera_world.inverse()});
+  }
+  result.state = TrackingState::Ok;
+  result.T_world_camera = frame.T_camera_world.inverse();
+  result.tracked_points = frame.matched_inliers();
+  result.new_keyframe = need_keyframe(frame, mapper_idle);
+  discard_outliers(frame);
+  last_frame_ = frame;
+  return result;
+}
+
+void Tracker::keyframe_inserted(KeyFrameId id) {
+  reference_keyframe_ = id;
+  if (last_frame_) last_keyframe_frame_ = last_frame_->index;
+}
+
+TrackResult Tracker::initialize(Frame& frame) {
+  TrackResult result;
+  const TrackerOptions& options = config_.tracker;
+  const auto restart_from = [&](const char* why) {
+    if (frame.size() >= std::size_t(options.init_min_keypoints)) {
+      init_reference_ = frame;
+    } else {
+      init_reference_.reset();
+    }
+    result.reason = why;
+    return result;
+  };
+  if (frame.size() < std::size_t(options.init_min_keypoints)) {
+    init_reference_.reset();
+    result.reason = "too few keypoints for initialisation (" + std::to_string(frame.size()) + " of " +
+                    std::to_string(options.init_min_keypoints) + ")";
+    return result;
+  }
+  if (!init_reference_) return restart_from("waiting for a second frame");
+
+  Frame& reference = *init_reference_;
+  std::vector<cv::Point2f> expected;
+  expected.reserve(reference.size());
+  for (const cv::KeyPoint& kp : reference.keypoints) expected.push_back(kp.pt);
+  MatcherOptions match_options;
+  match_options.max_distance = kStrictDistance;
+  match_options.ratio = 0.9f;
+  const std::vector<cv::DMatch> matches = match_in_window(reference.features(), expected, frame.features(), frame.grid,
+                                                          options.init_search_radius, match_options);
+  if (matches.size() < std::size_t(options.init_min_matches)) {
+    const std::string why = "too few matches with the initialisation reference (" + std::to_string(matches.size()) +
+                            " of " + std::to_string(options.init_min_matches) + ")";
+    restart_from("");
+    result.reason = why;
+    return result;
+  }
+
+  std::vector<Eigen::Vector2d> x1, x2;
+  for (const cv::DMatch& m : matches) {
+    x1.push_back(reference.normalized[std::size_t(m.queryIdx)]);
+    x2.push_back(frame.normalized[std::size_t(m.trainIdx)]);
+  }
+  const TwoViewResult two_view =
+      reconstruct_two_view(x1, x2, TwoViewOptions::for_camera(camera_, options.init_pixel_sigma));
+  if (!two_view.success()) {
+    result.reason = std::string("two-view reconstruction: ") + to_string(two_view.status);
+    return result;
+  }
+
+  std::unique_lock lock(map_.mutex());
+  reference.T_camera_world = SE3d();
+  frame.T_camera_world = two_view.T_camera2_camera1;
+  reference.map_points.assign(reference.size(), kNoMapPoint);
+  reference.outlier.assign(reference.size(), false);
+  const KeyFrameId first = map_.add_keyframe(make_keyframe(reference));
+  const KeyFrameId second = map_.add_keyframe(make_keyframe(frame));
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    if (!two_view.triangulated[i]) continue;
+    const MapPointId point = map_.add_map_point(two_view.points_camera1[i], first);
+    map_.add_observation(point, first, matches[i].queryIdx);
+    map_.add_observation(point, second, matches[i].trainIdx);
+    map_.update_descriptor(point);
+    map_.update_normal_and_depth(point);
+  }
+  map_.update_covisibility(first);
+  map_.update_covisibility(second);
+
+  detail::MapBundle bundle = detail::build_bundle(map_, camera_, {first, second}, {first});
+  detail::apply_bundle(map_, bundle, backend_.optimize_global(bundle.problem));
+
+  std::vector<double> depths;
+  for (MapPointId point : map_.keyframe(first).map_points) {
+    if (point != kNoMapPoint && map_.has_point(point)) {
+      depths.push_back(depth_in(map_.keyframe(first).T_camera_world, map_.point(point).position_world));
+    }
+  }
+  const int tracked_second = map_.keyframe(second).tracked_map_points();
+  if (depths.empty() || tracked_second < options.init_min_matches) {
+    map_.clear();
+    lock.unlock();
+    restart_from("");
+    result.reason = "initialisation kept too few points after bundle adjustment (" + std::to_string(tracked_second) +
+                    ")";
+    return result;
+  }
+  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
+  const double median_depth = depths[depths.size() / 2];
+  if (!(median_depth > 0)) {
+    map_.clear();
+    lock.unlock();
+    restart_from("");
+    result.reason = "initialisation produced a negative median depth";
+    return result;
+  }
+  // Monocular scale is arbitrary: fix it so the first keyframe's median depth is init_median_depth.
+  const double s = options.init_median_depth / median_depth;
+  map_.keyframe(second).T_camera_world.translation() *= s;
+  for (const auto& [id, point] : map_.points()) map_.point(id).position_world = point.position_world * s;
+  for (const auto& [id, point] : map_.points()) map_.update_normal_and_depth(id);
+
+  frame.T_camera_world = map_.keyframe(second).T_camera_world;
+  frame.map_points = map_.keyframe(second).map_points;
+  frame.outlier.assign(frame.size(), false);
+  frame.has_pose = true;
+  reference_keyframe_ = second;
+  last_keyframe_frame_ = frame.index;
+  state_ = TrackingState::Ok;
+  initialization_frame_ = frame.index;
+  {
+    std::lock_guard records_lock(records_mutex_);
+    records_.push_back({reference.timestamp, first, SE3d()});
+    records_.push_back({frame.timestamp, second, SE3d()});
+  }
+  velocity_.reset();
+  init_reference_.reset();
+  last_frame_ = frame;
+
+  result.state = TrackingState::Ok;
+  result.T_world_camera = frame.T_camera_world.inverse();
+  result.tracked_points = frame.matched_inliers();
+  return result;
+}
+
+int Tracker::optimize_pose(Frame& frame) {
+  PoseProblem problem;
+  problem.camera = camera_;
+  problem.T_camera_world = frame.T_camera_world;
+  std::vector<std::size_t> keypoint_of;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const MapPointId point = frame.map_points[i];
+    if (point == kNoMapPoint || !map_.has_point(point)) {
+      frame.map_points[i] = kNoMapPoint;
+      continue;
+    }
+    const cv::KeyPoint& kp = frame.keypoints[i];
+    problem.observations.push_back({map_.point(point).position_world, Eigen::Vector2d(kp.pt.x, kp.pt.y),
+                                    scale(kp.octave)});
+    keypoint_of.push_back(i);
+  }
+  if (problem.observations.size() < 3) return 0;
+  const PoseSummary summary = backend_.optimize_pose(problem);
+  if (!summary.usable || !problem.T_camera_world.translation().allFinite()) return 0;
+  frame.T_camera_world = problem.T_camera_world;
+  int inliers = 0;
+  for (std::size_t k = 0; k < keypoint_of.size(); ++k) {
+    frame.outlier[keypoint_of[k]] = !summary.inlier[k];
+    inliers += summary.inlier[k];
+  }
+  return inliers;
+}
+
+void Tracker::discard_outliers(Frame& frame) {
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (frame.outlier[i]) {
+      frame.map_points[i] = kNoMapPoint;
+      frame.outlier[i] = false;
+    }
+  }
+}
+
+bool Tracker::track_with_motion_model(Frame& frame) {
+  const Frame& last = *last_frame_;
+  frame.T_camera_world = *velocity_ * last.T_camera_world;
+  std::vector<ProjectedPoint> projected;
+  std::vector<MapPointId> points;
+  for (std::size_t i = 0; i < last.size(); ++i) {
+    const MapPointId point = last.map_points[i];
+    if (point == kNoMapPoint || last.outlier[i] || !map_.has_point(point)) continue;
+    const Eigen::Vector3d p_camera = frame.T_camera_world * map_.point(point).position_world;
+    if (!(p_camera.z() > 0)) continue;
+    const Eigen::Vector2d uv = camera_.project(p_camera);
+    if (!camera_.in_image(uv)) continue;
+    ProjectedPoint p;
+    p.pixel = cv::Point2f(float(uv.x()), float(uv.y()));
+    p.octave = last.keypoints[i].octave;
+    p.radius = config_.tracker.motion_model_radius * float(scale(p.octave));
+    p.angle = last.keypoints[i].angle;
+    projected.push_back(p);
+    points.push_back(point);
+  }
+  MatcherOptions options;
+  options.max_distance = kGuidedDistance;
+  options.ratio = 1.0f;
+  const cv::Mat descriptors = detail::stack_descriptors(map_, points);
+  std::vector<cv::DMatch> matches = match_by_projection(projected, descriptors, frame.features(), frame.grid, options);
+  if (matches.size() < 20) {
+    for (ProjectedPoint& p : projected) p.radius *= 2.0f;
+    matches = match_by_projection(projected, descriptors, frame.features(), frame.grid, options);
+  }
+  if (matches.size() < 20) return false;
+  std::fill(frame.map_points.begin(), frame.map_points.end(), kNoMapPoint);
+  for (const cv::DMatch& m : matches) frame.map_points[std::size_t(m.trainIdx)] = points[std::size_t(m.queryIdx)];
+  const int inliers = optimize_pose(frame);
+  discard_outliers(frame);
+  return inliers >= config_.tracker.min_pose_inliers;
+}
+
+bool Tracker::track_reference_keyframe(Frame& frame) {
+  if (!map_.has_keyframe(reference_keyframe_) || !last_frame_) return false;
+  const KeyFrame& reference = map_.keyframe(reference_keyframe_);
+  std::vector<cv::KeyPoint> keypoints;
+  std::vector<MapPointId> points;
+  cv::Mat descriptors;
+  for (std::size_t i = 0; i < reference.keypoints.size(); ++i) {
+    const MapPointId point = reference.map_points[i];
+    if (point == kNoMapPoint || !map_.has_point(point)) continue;
+    keypoints.push_back(reference.keypoints[i]);
+    points.push_back(point);
+    descriptors.push_back(reference.descriptors.row(int(i)));
+  }
+  MatcherOptions options;
+  options.max_distance = kStrictDistance;
+  options.ratio = 0.7f;
+  const std::vector<cv::DMatch> matches =
+      match_brute_force(FeatureView(keypoints, descriptors), frame.features(), options);
+  if (matches.size() < 15) return false;
+  std::fill(frame.map_points.begin(), frame.map_points.end(), kNoMapPoint);
+  for (const cv::DMatch& m : matches) frame.map_points[std::size_t(m.trainIdx)] = points[std::size_t(m.queryIdx)];
+  frame.T_camera_world = last_frame_->T_camera_world;
+  const int inliers = optimize_pose(frame);
+  discard_outliers(frame);
+  return inliers >= config_.tracker.min_pose_inliers;
+}
+
+bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers) {
+  // Local keyframes: those sharing points with the frame, then their best neighbours.
+  std::map<KeyFrameId, int> shared;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const MapPointId point = frame.map_points[i];
+    if (point == kNoMapPoint || !map_.has_point(point)) continue;
+    for (const auto& [keyframe, index] : map_.point(point).observations) ++shared[keyframe];
+  }
+  if (shared.empty()) return false;
+  std::vector<std::pair<int, KeyFrameId>> ranked;
+  for (const auto& [keyframe, count] : shared) ranked.emplace_back(count, keyframe);
+  std::sort(ranked.begin(), ranked.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  reference_keyframe_ = ranked.front().second;
+  std::vector<KeyFrameId> local;
+  std::set<KeyFrameId> in_local;
+  for (const auto& [count, keyframe] : ranked) {
+    if (local.size() >= kMaxLocalKeyframes) break;
+    if (in_local.insert(keyframe).second) local.push_back(keyframe);
+  }
+  for (std::size_t k = 0, n = local.size(); k < n && local.size() < kMaxLocalKeyframes; ++k) {
+    for (KeyFrameId neighbour : map_.best_covisible(local[k], kLocalNeighbours)) {
+      if (local.size() >= kMaxLocalKeyframes) break;
+      if (in_local.insert(neighbour).second) local.push_back(neighbour);
+    }
+  }
+
+  std::set<MapPointId> already;
+  for (MapPointId point : frame.map_points) {
+    if (point != kNoMapPoint && map_.has_point(point)) {
+      already.insert(point);
+      ++map_.point(point).visible;
+    }
+  }
+  std::set<MapPointId> candidates;
+  for (KeyFrameId keyframe : local) {
+    for (MapPointId point : map_.keyframe(keyframe).map_points) {
+      if (point != kNoMapPoint && !already.count(point) && map_.has_point(point)) candidates.insert(point);
+    }
+  }
+  std::vector<ProjectedPoint> projected;
+  std::vector<MapPointId> points;
+  for (MapPointId point : candidates) {
+    MapPoint& p = map_.point(point);
+    const auto search = detail::project_for_search(map_, p, frame.T_camera_world, camera_, radius_factor);
+    if (!search) continue;
+    ++p.visible;
+    projected.push_back(*search);
+    points.push_back(point);
+  }
+  if (!projected.empty()) {
+    MatcherOptions options;
+    options.max_distance = kGuidedDistance;
+    options.ratio = 0.8f;
+    options.check_orientation = false;
+    const std::vector<cv::DMatch> matches =
+        match_by_projection(projected, detail::stack_descriptors(map_, points), frame.features(), frame.grid, options);
+    for (const cv::DMatch& m : matches) {
+      MapPointId& slot = frame.map_points[std::size_t(m.trainIdx)];
+      if (slot == kNoMapPoint) slot = points[std::size_t(m.queryIdx)];
+    }
+  }
+  const int inliers = optimize_pose(frame);
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (frame.map_points[i] != kNoMapPoint && !frame.outlier[i]) ++map_.point(frame.map_points[i]).found;
+  }
+  return inliers >= min_inliers;
+}
+
+bool Tracker::relocalize(Frame& frame) {
+  if (frame.size() < 30 || map_.keyframe_count() == 0) return false;
+  struct Candidate {
+    std::size_t with_points;
+    KeyFrameId keyframe;
+    std::vector<cv::DMatch> matches;
+  };
+  std::vector<Candidate> candidates;
+  MatcherOptions options;
+  options.max_distance = kStrictDistance;
+  options.ratio = 0.75f;
+  for (const auto& [id, keyframe] : map_.keyframes()) {
+    const std::vector<cv::DMatch> matches = match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors),
+                                                              frame.features(), options);
+    std::size_t with_points = 0;
+    for (const cv::DMatch& m : matches) with_points += keyframe.map_points[std::size_t(m.queryIdx)] != kNoMapPoint;
+    if (with_points >= 15) candidates.push_back({with_points, id, matches});
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    return a.with_points != b.with_points ? a.with_points > b.with_points : a.keyframe < b.keyframe;
+  });
+  constexpr std::size_t kMaxCandidates = 5;
+  for (std::size_t c = 0; c < candidates.size() && c < kMaxCandidates; ++c) {
+    const KeyFrame& keyframe = map_.keyframe(candidates[c].keyframe);
+    const std::vector<cv::DMatch>& matches = candidates[c].matches;
+    std::vector<Eigen::Vector3d> points_world;
+    std::vector<Eigen::Vector2d> observed;
+    std::vector<std::pair<int, MapPointId>> correspondences;
+    for (const cv::DMatch& m : matches) {
+      const MapPointId point = keyframe.map_points[std::size_t(m.queryIdx)];
+      if (point == kNoMapPoint || !map_.has_point(point)) continue;
+      points_world.push_back(map_.point(point).position_world);
+      observed.push_back(frame.normalized[std::size_t(m.trainIdx)]);
+      correspondences.emplace_back(m.trainIdx, point);
+    }
+    const PnpResult pnp = solve_pnp_ransac(points_world, observed, PnpOptions::for_camera(camera_));
+    if (!pnp.success()) continue;
+    std::fill(frame.map_points.begin(), frame.map_points.end(), kNoMapPoint);
+    std::fill(frame.outlier.begin(), frame.outlier.end(), false);
+    for (std::size_t k = 0; k < correspondences.size(); ++k) {
+      if (pnp.inliers[k]) frame.map_points[std::size_t(correspondences[k].first)] = correspondences[k].second;
+    }
+    frame.T_camera_world = pnp.T_camera_world;
+    const int inliers = optimize_pose(frame);
+    discard_outliers(frame);
+    if (inliers >= config_.tracker.min_pose_inliers) return true;
+  }
+  std::fill(frame.map_points.begin(), frame.map_points.end(), kNoMapPoint);
+  return false;
+}
+
+bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
+  const TrackerOptions& options = config_.tracker;
+  const int max_frames = options.max_frames_between_keyframes > 0 ? options.max_frames_between_keyframes
+                                                                  : std::max(1, int(std::lround(config_.fps)));
+  if (frame.index < last_relocalization_frame_ + std::uint64_t(max_frames) &&
+      map_.keyframe_count() > std::size_t(max_frames)) {
+    return false;
+  }
+  if (!map_.has_keyframe(reference_keyframe_)) return true;
+  const std::size_t min_observations = map_.keyframe_count() <= 2 ? 2 : 3;
+  int reference_points = 0;
+  for (MapPointId point : map_.keyframe(reference_keyframe_).map_points) {
+    if (point != kNoMapPoint && map_.has_point(point) && map_.point(point).observations.size() >= min_observations) {
+      ++reference_points;
+    }
+  }
+  if (frame.index < last_keyframe_frame_ + std::uint64_t(std::max(0, options.min_frames_between_keyframes))) {
+    return false;
+  }
+  const int tracked = frame.matched_inliers();
+  const bool timeout = frame.index >= last_keyframe_frame_ + std::uint64_t(max_frames);
+  const bool weak = tracked < options.keyframe_tracked_ratio * reference_points && tracked > options.min_keyframe_tracked;
+  return (timeout || mapper_idle) && weak;
+}
+
+void Tracker::reanchor(const KeyFrame& culled, const Map& map) {
+  if (!culled.has_parent || !map.has_keyframe(culled.parent)) return;
+  const SE3d T_culled_parent = culled.T_camera_world * map.keyframe(culled.parent).T_camera_world.inverse();
+  std::lock_guard lock(records_mutex_);
+  for (FrameRecord& record : records_) {
+    if (record.reference != culled.id) continue;
+    record.reference = culled.parent;
+    record.T_camera_reference = record.T_camera_reference * T_culled_parent;
+  }
+  if (reference_keyframe_ == culled.id) reference_keyframe_ = culled.parent;
+}
+
+Trajectory Tracker::trajectory() const {
+  std::lock_guard map_lock(map_.mutex());
+  std::lock_guard lock(records_mutex_);
+  Trajectory trajectory;
+  trajectory.reserve(records_.size());
+  for (const FrameRecord& record : records_) {
+    if (!map_.has_keyframe(record.reference)) continue;
+    const SE3d T_camera_world = record.T_camera_reference * map_.keyframe(record.reference).T_camera_world;
+    trajectory.push_back({record.timestamp, T_camera_world.inverse()});
+  }
+  return trajectory;
+}
+
+}  // namespace maskslam

@@ -1,0 +1,107 @@
+#include <ceres/autodiff_cost_function.h>
+
+#include <Eigen/Geometry>
+#include <array>
+#include <catch2/catch.hpp>
+#include <random>
+
+#include "maskslam/backend/reprojection_error.hpp"
+#include "maskslam/backend/synthetic_bundle.hpp"
+
+using maskslam::ReprojectionError;
+
+namespace {
+
+using Cost = ceres::AutoDiffCostFunction<ReprojectionError, 2, 4, 3, 3>;
+
+struct Blocks {
+  std::array<double, 4> q;
+  std::array<double, 3> t;
+  std::array<double, 3> p;
+};
+
+Eigen::Vector2d evaluate(const ReprojectionError& error, const Blocks& blocks) {
+  Eigen::Vector2d r;
+  error(blocks.q.data(), blocks.t.data(), blocks.p.data(), r.data());
+  return r;
+}
+
+// Central differences of the functor in double over the ambient coordinates of block `which`.
+template <std::size_t N>
+Eigen::Matrix<double, 2, int(N)> numeric_jacobian(const ReprojectionError& error, Blocks blocks,
+                                                  std::array<double, N> Blocks::*which) {
+  constexpr double kStep = 1e-6;
+  Eigen::Matrix<double, 2, int(N)> J;
+  for (std::size_t k = 0; k < N; ++k) {
+    Blocks plus = blocks;
+    Blocks minus = blocks;
+    (plus.*which)[k] += kStep;
+    (minus.*which)[k] -= kStep;
+    J.col(int(k)) = (evaluate(error, plus) - evaluate(error, minus)) / (2 * kStep);
+  }
+  return J;
+}
+
+}  // namespace
+
+TEST_CASE("reprojection error: value is the whitened pixel difference", "[backend][reprojection]") {
+  const maskslam::PinholeCamera camera = maskslam::synthetic_camera();
+  const maskslam::SE3d T_camera_world(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())),
+                                      Eigen::Vector3d(0.1, -0.2, 0.5));
+  const Eigen::Vector3d p_world(0.4, 0.3, 5.0);
+  const Eigen::Vector2d uv = camera.project(Eigen::Vector3d(T_camera_world * p_world));
+  const Eigen::Vector2d pixel = uv + Eigen::Vector2d(3.0, -1.5);
+  const ReprojectionError error(camera, pixel, 1.5);
+  const Eigen::Quaterniond& q = T_camera_world.quaternion();
+  const Blocks blocks{
+      {q.x(), q.y(), q.z(), q.w()},
+      {T_camera_world.translation().x(), T_camera_world.translation().y(), T_camera_world.translation().z()},
+      {p_world.x(), p_world.y(), p_world.z()}};
+  const Eigen::Vector2d r = evaluate(error, blocks);
+  CHECK(r.x() == Approx(-2.0).epsilon(1e-12));
+  CHECK(r.y() == Approx(1.0).epsilon(1e-12));
+  CHECK(ReprojectionError::reprojection_depth(blocks.q.data(), blocks.t.data(), blocks.p.data()) ==
+        Approx((T_camera_world * p_world).z()));
+}
+
+TEST_CASE("reprojection error: Ceres autodiff Jacobians match numeric differentiation", "[backend][reprojection]") {
+  const maskslam::PinholeCamera camera = maskslam::synthetic_camera();
+  std::mt19937 rng(17);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    maskslam::SE3d::Tangent xi;
+    for (int k = 0; k < 6; ++k) xi[k] = 0.3 * gauss(rng);
+    const maskslam::SE3d T_camera_world = maskslam::SE3d::exp(xi);
+    // A point 3-8 m in front of the camera, within the field of view.
+    const Eigen::Vector3d p_camera(gauss(rng), 0.7 * gauss(rng), 3.0 + 5.0 * std::abs(gauss(rng)) / 3.0);
+    const Eigen::Vector3d p_world = T_camera_world.inverse() * p_camera;
+    const Eigen::Vector2d pixel = camera.project(p_camera) + Eigen::Vector2d(gauss(rng), gauss(rng));
+    const double sigma = std::pow(1.2, trial % 4);
+
+    const Eigen::Quaterniond& q = T_camera_world.quaternion();
+    const Blocks blocks{
+        {q.x(), q.y(), q.z(), q.w()},
+        {T_camera_world.translation().x(), T_camera_world.translation().y(), T_camera_world.translation().z()},
+        {p_world.x(), p_world.y(), p_world.z()}};
+    const Cost cost(new ReprojectionError(camera, pixel, sigma));
+    Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_p;
+    const double* parameters[] = {blocks.q.data(), blocks.t.data(), blocks.p.data()};
+    double* jacobians[] = {J_q.data(), J_t.data(), J_p.data()};
+    Eigen::Vector2d residual;
+    REQUIRE(cost.Evaluate(parameters, residual.data(), jacobians));
+
+    const ReprojectionError error(camera, pixel, sigma);
+    CHECK((residual - evaluate(error, blocks)).norm() < 1e-12);
+    const auto numeric_q = numeric_jacobian(error, blocks, &Blocks::q);
+    const auto numeric_t = numeric_jacobian(error, blocks, &Blocks::t);
+    const auto numeric_p = numeric_jacobian(error, blocks, &Blocks::p);
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q) - numeric_q).norm() < 1e-5 * (1 + numeric_q.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric_t).norm() < 1e-5 * (1 + numeric_t.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric_p).norm() < 1e-5 * (1 + numeric_p.norm()));
+    // And the point Jacobian against the camera's analytic one: d r / d p_world = J_project R / sigma.
+    const Eigen::Matrix<double, 2, 3> analytic = camera.project_jacobian(p_camera) * T_camera_world.rotation() / sigma;
+    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - analytic).norm() < 1e-9 * (1 + analytic.norm()));
+  }
+}

@@ -1,0 +1,178 @@
+#include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+
+#include "maskslam/error.hpp"
+#include "maskslam/io/settings_yaml.hpp"
+#include "test_support.hpp"
+
+using namespace maskslam;
+
+namespace {
+
+std::string fixture(const std::string& name) { return std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/settings/" + name; }
+
+const std::string kMinimal =
+    "%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 510.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n";
+
+// The message of the InputError `yaml` raises; it must name the file.
+std::string error_of(const std::string& yaml) {
+  try {
+    read_settings_from_string(yaml, "cam.yaml");
+  } catch (const InputError& e) {
+    CHECK(e.file() == "cam.yaml");
+    return e.what();
+  }
+  FAIL("no InputError for:\n" << yaml);
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("Settings: ORB-SLAM2 TUM1.yaml loads unchanged", "[io][settings]") {
+  const CameraSettings s = read_settings(fixture("orbslam2_TUM1.yaml"));
+  CHECK(s.camera.fx == 517.306408);
+  CHECK(s.camera.fy == 516.469215);
+  CHECK(s.camera.cx == 318.643040);
+  CHECK(s.camera.cy == 255.313989);
+  CHECK(s.camera.k1 == 0.262383);
+  CHECK(s.camera.k2 == -0.953104);
+  CHECK(s.camera.p1 == -0.005358);
+  CHECK(s.camera.p2 == 0.002628);
+  CHECK(s.camera.k3 == 1.163314);
+  CHECK(s.camera.width == 0);  // ORB-SLAM2's file does not state the image size
+  CHECK(s.camera.height == 0);
+  CHECK(s.fps == 30.0);
+  CHECK(s.rgb);
+  CHECK(s.orb.n_features == 1000);
+  CHECK(s.orb.scale_factor == 1.2);
+  CHECK(s.orb.n_levels == 8);
+  CHECK(s.orb.ini_th_fast == 20);
+  CHECK(s.orb.min_th_fast == 7);
+}
+
+TEST_CASE("Settings: ORB-SLAM2 KITTI00-02.yaml and EuRoC.yaml load unchanged", "[io][settings]") {
+  const CameraSettings kitti = read_settings(fixture("orbslam2_KITTI00-02.yaml"));
+  CHECK(kitti.camera.fx == 718.856);
+  CHECK(kitti.camera.cx == 607.1928);
+  CHECK(kitti.camera.cy == 185.2157);
+  CHECK(kitti.camera.k3 == 0.0);  // absent in the file
+  CHECK_FALSE(kitti.camera.has_distortion());
+  CHECK(kitti.fps == 10.0);
+  CHECK(kitti.orb.n_features == 2000);
+
+  const CameraSettings euroc = read_settings(fixture("orbslam2_EuRoC.yaml"));
+  CHECK(euroc.camera.fx == 458.654);
+  CHECK(euroc.camera.k1 == -0.28340811);
+  CHECK(euroc.camera.p2 == 1.76187114e-05);
+  CHECK(euroc.fps == 20.0);
+}
+
+TEST_CASE("Settings: ORB-SLAM3 versioned TUM1.yaml (Camera1.*, PinHole, size)", "[io][settings]") {
+  const CameraSettings s = read_settings(fixture("orbslam3_TUM1.yaml"));
+  CHECK(s.camera.fx == 517.306408);
+  CHECK(s.camera.cy == 255.313989);
+  CHECK(s.camera.k3 == 1.163314);
+  CHECK(s.camera.width == 640);
+  CHECK(s.camera.height == 480);
+  CHECK(s.fps == 30.0);  // written as the integer 30
+  CHECK_NOTHROW(s.camera.validate());
+}
+
+TEST_CASE("Settings: defaults for optional keys, YAML without the directive", "[io][settings]") {
+  const CameraSettings s = read_settings_from_string(kMinimal, "cam.yaml");
+  CHECK(s.camera.fx == 500.0);
+  CHECK(s.camera.k1 == 0.0);
+  CHECK(s.fps == 30.0);
+  CHECK(s.rgb);
+  CHECK(s.orb.n_features == 1000);
+  const CameraSettings plain = read_settings_from_string("Camera.fx: 1\nCamera.fy: 2\nCamera.cx: 3\nCamera.cy: 4\nCamera.RGB: 0\n", "x");
+  CHECK(plain.camera.cy == 4.0);
+  CHECK_FALSE(plain.rgb);
+}
+
+TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable", "[io][settings]") {
+  CameraSettings s;
+  s.camera.fx = 517.306408123456789;
+  s.camera.fy = 500;  // integral: must still be written as a real
+  s.camera.cx = 318.643040;
+  s.camera.cy = 1e-300;
+  s.camera.k1 = -0.28340811;
+  s.camera.k2 = 1e20;
+  s.camera.p1 = 1.0 / 3.0;
+  s.camera.p2 = 1.76187114e-05;
+  s.camera.k3 = -0.0;
+  s.camera.width = 752;
+  s.camera.height = 480;
+  s.fps = 20;
+  s.rgb = false;
+  s.orb = {1500, 1.25, 6, 25, 9};
+  const auto dir = test::scratch_dir("settings_round_trip");
+  const std::string path = (dir / "out.yaml").string();
+  write_settings(path, s);
+  const CameraSettings r = read_settings(path);
+  CHECK(r.camera.fx == s.camera.fx);
+  CHECK(r.camera.fy == s.camera.fy);
+  CHECK(r.camera.cx == s.camera.cx);
+  CHECK(r.camera.cy == s.camera.cy);
+  CHECK(r.camera.k1 == s.camera.k1);
+  CHECK(r.camera.k2 == s.camera.k2);
+  CHECK(r.camera.p1 == s.camera.p1);
+  CHECK(r.camera.p2 == s.camera.p2);
+  CHECK(r.camera.k3 == s.camera.k3);
+  CHECK(r.camera.width == 752);
+  CHECK(r.camera.height == 480);
+  CHECK(r.fps == 20.0);
+  CHECK_FALSE(r.rgb);
+  CHECK(r.orb.n_features == 1500);
+  CHECK(r.orb.scale_factor == 1.25);
+  CHECK(r.orb.n_levels == 6);
+  CHECK(r.orb.ini_th_fast == 25);
+  CHECK(r.orb.min_th_fast == 9);
+
+  // ORB-SLAM2 opens the file by path and reads each key as a float or int; its check is isOpened().
+  cv::FileStorage orbslam2(path, cv::FileStorage::READ);
+  REQUIRE(orbslam2.isOpened());
+  CHECK(orbslam2["Camera.fx"].isReal());
+  CHECK(orbslam2["Camera.fy"].isReal());
+  CHECK(static_cast<float>(orbslam2["Camera.fy"]) == 500.0f);
+  CHECK(static_cast<int>(orbslam2["ORBextractor.nFeatures"]) == 1500);
+  CHECK(static_cast<int>(orbslam2["Camera.RGB"]) == 0);
+}
+
+TEST_CASE("Settings: missing or invalid keys name the key and the file", "[io][settings]") {
+  CHECK_THAT(error_of("%YAML:1.0\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx is missing"));
+  CHECK_THAT(error_of("%YAML:1.0\nCamera1.fx: 1\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"),
+             Catch::Contains("Camera1.fy is missing"));
+  CHECK_THAT(error_of(kMinimal + "Camera.k1: \"abc\"\n"), Catch::Contains("Camera.k1 must be a number"));
+  CHECK_THAT(error_of(kMinimal + "Camera.k2: .nan\n"), Catch::Contains("Camera.k2 must be finite"));
+  CHECK_THAT(error_of(kMinimal + "Camera.p1: [1, 2]\n"), Catch::Contains("Camera.p1 must be a number"));
+  CHECK_THAT(error_of("Camera.fx: -5\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx must be positive"));
+  CHECK_THAT(error_of(kMinimal + "Camera.width: 640\n"), Catch::Contains("Camera.height is missing"));
+  CHECK_THAT(error_of(kMinimal + "Camera.width: 0\nCamera.height: 480\n"), Catch::Contains("Camera.width must be positive"));
+  CHECK_THAT(error_of(kMinimal + "Camera.width: 640.5\nCamera.height: 480\n"), Catch::Contains("Camera.width must be an integer"));
+  CHECK_THAT(error_of(kMinimal + "Camera.fps: 0\n"), Catch::Contains("Camera.fps must be positive"));
+  CHECK_THAT(error_of(kMinimal + "Camera.RGB: 2\n"), Catch::Contains("Camera.RGB must be 0 or 1"));
+  CHECK_THAT(error_of(kMinimal + "Camera.type: \"KannalaBrandt8\"\n"), Catch::Contains("Camera.type"));
+  CHECK_THAT(error_of(kMinimal + "Camera.type: 3\n"), Catch::Contains("Camera.type must be a string"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 0\n"), Catch::Contains("ORBextractor.nFeatures must be positive"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 1e12\n"), Catch::Contains("ORBextractor.nFeatures must be an integer"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.scaleFactor: 1.0\n"), Catch::Contains("ORBextractor.scaleFactor must be greater than 1"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be at least 1"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be positive"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be positive"));
+  CHECK_THAT(error_of("%YAML:1.0\nCamera.fx: [1, \n"), Catch::Contains("not readable YAML"));
+  CHECK_THAT(error_of(""), Catch::Contains("cam.yaml"));
+  // Text on which OpenCV 4.6's parser never returns, found by fuzzing: refused before it gets there.
+  CHECK_THAT(error_of("----,\nx  -\n "), Catch::Contains("cam.yaml:1: document marker"));
+  std::string with_nul = kMinimal;
+  with_nul += "Camera.k1: 0";
+  with_nul += '\0';
+  CHECK_THAT(error_of(with_nul), Catch::Contains("control character 0"));
+  CHECK_THAT(error_of(": 1\n"), Catch::Contains("cam.yaml"));  // OpenCV's std::length_error
+  CHECK_THAT(error_of("- 1\n- 2\n"), Catch::Contains("not a map"));
+  std::string with_marker = "%YAML:1.0\n---\n";
+  with_marker += kMinimal.substr(10);
+  CHECK(read_settings_from_string(with_marker, "x").camera.fx == 500.0);
+  CHECK_THROWS_AS(read_settings(fixture("no_such_file.yaml")), InputError);
+  CHECK_THROWS_AS(write_settings("/nonexistent_dir/x.yaml", CameraSettings{}), InputError);
+}

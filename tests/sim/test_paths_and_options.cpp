@@ -1,0 +1,81 @@
+#include <catch2/catch.hpp>
+
+#include "maskslam/error.hpp"
+#include "support.hpp"
+
+using namespace maskslam;
+
+TEST_CASE("the requested dynamic fraction is met within 5 points in every frame", "[sim]") {
+  for (const std::string& name : testing::world_names()) {
+    for (const double target : {0.15, 0.3}) {
+      WorldOptions options = testing::small_options(320, 240, 300);
+      options.dynamic_fraction = target;
+      const World world = make_world(name, options);
+      for (const int frame : {0, 75, 150, 225, 299}) {
+        const double fraction = world.render(frame).dynamic_fraction;
+        INFO(name << " target " << target << " frame " << frame << ": " << fraction);
+        CHECK(std::abs(fraction - target) <= 0.05);
+      }
+    }
+  }
+}
+
+TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[sim]") {
+  for (const std::string& name : testing::world_names()) {
+    for (const CameraPath path : {CameraPath::Open, CameraPath::Loop}) {
+      WorldOptions options = testing::small_options(64, 48, 600);
+      options.path = path;
+      const Trajectory trajectory = make_world(name, options).trajectory();
+      REQUIRE(trajectory.size() == 600);
+      double length = 0.0;
+      double min_step = 1e9;
+      double max_step = 0.0;
+      double max_turn = 0.0;
+      double max_step_change = 0.0;
+      double previous_step = -1.0;
+      for (std::size_t i = 1; i < trajectory.size(); ++i) {
+        const SE3d delta = trajectory[i - 1].T_world_camera.inverse() * trajectory[i].T_world_camera;
+        const double step = delta.translation().norm();
+        length += step;
+        min_step = std::min(min_step, step);
+        max_step = std::max(max_step, step);
+        max_turn = std::max(max_turn, delta.angle());
+        if (previous_step >= 0) max_step_change = std::max(max_step_change, std::abs(step - previous_step));
+        previous_step = step;
+      }
+      const double mean_step = length / 599.0;
+      INFO(name << (path == CameraPath::Loop ? " loop" : " open") << ": steps " << min_step << " .. " << max_step
+                << " m, max turn " << max_turn << " rad/frame");
+      CHECK(min_step > 0.3 * mean_step);  // never a pure rotation
+      CHECK(max_step < 2.0 * mean_step);
+      CHECK(max_step_change < 0.1 * mean_step);
+      CHECK(max_turn < 0.035);  // 2 degrees per frame
+      if (path == CameraPath::Loop) {
+        const SE3d closing = trajectory.back().T_world_camera.inverse() * trajectory.front().T_world_camera;
+        CHECK(closing.translation().norm() < 3.0 * mean_step);
+        CHECK(closing.angle() < 0.05);
+        CHECK(length > 50.0 * closing.translation().norm());
+      }
+    }
+  }
+}
+
+TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
+  WorldOptions options;
+  options.width = 0;
+  CHECK_THROWS_AS(make_world("driving", options), InputError);
+  options = {};
+  options.fps = 0;
+  CHECK_THROWS_AS(make_world("endoscope", options), InputError);
+  options = {};
+  options.dynamic_fraction = 1.5;
+  CHECK_THROWS_AS(make_world("underwater", options), InputError);
+  options = {};
+  options.object_reach = 2;
+  CHECK_THROWS_AS(options.validate(), InputError);
+  CHECK_THROWS_AS(make_world("moon", {}), InputError);
+  const World world = make_world("driving", testing::small_options(64, 48, 5));
+  CHECK_THROWS_AS(world.render(5), InputError);
+  CHECK_THROWS_AS(world.T_world_camera(-1), InputError);
+  CHECK_NOTHROW(world.render(4));
+}

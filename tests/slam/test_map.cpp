@@ -1,0 +1,150 @@
+#include <catch2/catch.hpp>
+
+#include "maskslam/error.hpp"
+#include "maskslam/slam/map.hpp"
+
+using namespace maskslam;
+
+namespace {
+
+// A keyframe with n keypoints at octave 0 whose descriptors are all `fill`, looking down +z from `centre`.
+KeyFrame make_keyframe(int n, const Eigen::Vector3d& centre, unsigned char fill = 0) {
+  KeyFrame kf;
+  kf.T_camera_world = SE3d(Eigen::Quaterniond::Identity(), -centre);
+  kf.keypoints.assign(std::size_t(n), cv::KeyPoint(10.f, 10.f, 31.f, -1.f, 0.f, 0));
+  kf.descriptors = cv::Mat(n, 32, CV_8U, cv::Scalar(fill));
+  kf.map_points.assign(std::size_t(n), kNoMapPoint);
+  return kf;
+}
+
+// Points 0..n-1 observed by keypoint i of every listed keyframe.
+std::vector<MapPointId> share_points(Map& map, const std::vector<KeyFrameId>& keyframes, int first_index, int n) {
+  std::vector<MapPointId> ids;
+  for (int i = 0; i < n; ++i) {
+    const MapPointId id = map.add_map_point(Eigen::Vector3d(0, 0, 5), keyframes.front());
+    for (KeyFrameId kf : keyframes) map.add_observation(id, kf, first_index + i);
+    ids.push_back(id);
+  }
+  return ids;
+}
+
+}  // namespace
+
+TEST_CASE("Map covisibility counts shared points and ranks keyframes", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(100, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(100, {1, 0, 0}));
+  const KeyFrameId c = map.add_keyframe(make_keyframe(100, {2, 0, 0}));
+  share_points(map, {a, b}, 0, 30);
+  share_points(map, {a, b, c}, 30, 20);
+  share_points(map, {a, c}, 50, 5);
+  for (KeyFrameId id : {a, b, c}) map.update_covisibility(id);
+
+  CHECK(map.keyframe(a).covisibility.at(b) == 50);
+  CHECK(map.keyframe(b).covisibility.at(a) == 50);
+  CHECK(map.keyframe(a).covisibility.at(c) == 25);
+  CHECK(map.keyframe(b).covisibility.at(c) == 20);
+  CHECK(map.best_covisible(a, 5) == std::vector<KeyFrameId>{b, c});
+  CHECK(map.covisible_at_least(c, 21) == std::vector<KeyFrameId>{a});
+  CHECK(map.keyframe(b).parent == a);
+  CHECK(map.keyframe(c).parent == a);
+  CHECK(map.keyframe(a).tracked_map_points() == 55);
+}
+
+TEST_CASE("Map keeps only the strongest edge below the sharing threshold", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(20, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(20, {1, 0, 0}));
+  const KeyFrameId c = map.add_keyframe(make_keyframe(20, {2, 0, 0}));
+  share_points(map, {a, c}, 0, 4);
+  share_points(map, {b, c}, 4, 6);
+  map.update_covisibility(c);
+  CHECK(map.keyframe(c).covisibility == std::map<KeyFrameId, int>{{b, 6}});
+  CHECK(map.keyframe(c).parent == b);
+}
+
+TEST_CASE("Erasing a keyframe removes its observations and re-parents its children", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(200, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(200, {1, 0, 0}));
+  const KeyFrameId c = map.add_keyframe(make_keyframe(200, {2, 0, 0}));
+  const KeyFrameId d = map.add_keyframe(make_keyframe(200, {3, 0, 0}));
+  share_points(map, {a, b}, 0, 20);
+  const auto only_bc = share_points(map, {b, c}, 20, 20);
+  share_points(map, {a, c}, 40, 16);
+  share_points(map, {b, d}, 60, 30);
+  share_points(map, {c, d}, 100, 20);
+  for (KeyFrameId id : {a, b, c, d}) map.update_covisibility(id);
+  REQUIRE(map.keyframe(c).parent == b);
+  REQUIRE(map.keyframe(d).parent == b);
+
+  map.erase_keyframe(b);
+  CHECK_FALSE(map.has_keyframe(b));
+  // Points seen only by b and one other keyframe drop below two observations and go with it.
+  for (MapPointId id : only_bc) CHECK_FALSE(map.has_point(id));
+  CHECK(map.keyframe(c).tracked_map_points() == 16 + 20);
+  CHECK(map.keyframe(a).covisibility.count(b) == 0);
+  // c shares 16 points with a (the erased keyframe's parent); d reaches the tree only through c.
+  CHECK(map.keyframe(c).parent == a);
+  CHECK(map.keyframe(d).parent == c);
+}
+
+TEST_CASE("Replacing a map point moves its observations", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(10, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(10, {1, 0, 0}));
+  const KeyFrameId c = map.add_keyframe(make_keyframe(10, {2, 0, 0}));
+  const MapPointId keep = share_points(map, {a, b}, 0, 1).front();
+  const MapPointId fused = share_points(map, {b, c}, 1, 1).front();
+  map.replace_map_point(fused, keep);
+  CHECK_FALSE(map.has_point(fused));
+  const MapPoint& p = map.point(keep);
+  CHECK(p.observations == std::map<KeyFrameId, int>{{a, 0}, {b, 0}, {c, 1}});
+  CHECK(map.keyframe(b).map_points[1] == kNoMapPoint);
+  CHECK(map.keyframe(c).map_points[1] == keep);
+}
+
+TEST_CASE("A point's descriptor is the observation with the least median distance", "[map]") {
+  Map map;
+  // Hamming distances between all-0x00, all-0x01 and all-0xFF rows: 32, 256 and 224 bits.
+  const KeyFrameId a = map.add_keyframe(make_keyframe(1, {0, 0, 0}, 0x00));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(1, {1, 0, 0}, 0x01));
+  const KeyFrameId c = map.add_keyframe(make_keyframe(1, {2, 0, 0}, 0xFF));
+  const MapPointId id = share_points(map, {a, b, c}, 0, 1).front();
+  map.update_descriptor(id);
+  // Medians over {0, d1, d2}: 0x00 -> 32, 0x01 -> 32, 0xFF -> 224; the first minimum wins.
+  CHECK(map.point(id).descriptor.at<unsigned char>(0, 0) == 0x00);
+}
+
+TEST_CASE("Scale-invariance distances follow the observing octave", "[map]") {
+  Map map(1.2, 8);
+  KeyFrame kf = make_keyframe(1, {0, 0, 0});
+  kf.keypoints[0].octave = 2;
+  const KeyFrameId a = map.add_keyframe(kf);
+  const KeyFrameId b = map.add_keyframe(make_keyframe(1, {2, 0, 0}));
+  const MapPointId id = map.add_map_point(Eigen::Vector3d(0, 0, 4), a);
+  map.add_observation(id, a, 0);
+  map.add_observation(id, b, 0);
+  map.update_normal_and_depth(id);
+  const MapPoint& p = map.point(id);
+  CHECK(p.max_distance == Approx(4.0 * 1.44));
+  CHECK(p.min_distance == Approx(4.0 * 1.44 / std::pow(1.2, 7)));
+  const Eigen::Vector3d expected = (Eigen::Vector3d(0, 0, 1) + Eigen::Vector3d(-2, 0, 4).normalized()) / 2.0;
+  CHECK((p.normal - expected).norm() < 1e-12);
+  CHECK(map.predict_octave(p, 4.0) == 2);
+  CHECK(map.predict_octave(p, 4.0 * 1.44) == 0);
+  CHECK(map.predict_octave(p, 0.01) == 7);
+}
+
+TEST_CASE("Map rejects inconsistent input with InputError", "[map]") {
+  Map map;
+  KeyFrame kf = make_keyframe(3, {0, 0, 0});
+  kf.map_points.pop_back();
+  CHECK_THROWS_AS(map.add_keyframe(kf), InputError);
+  const KeyFrameId a = map.add_keyframe(make_keyframe(3, {0, 0, 0}));
+  CHECK_THROWS_AS(map.add_map_point(Eigen::Vector3d(0, std::nan(""), 1), a), InputError);
+  const MapPointId id = map.add_map_point(Eigen::Vector3d(0, 0, 1), a);
+  CHECK_THROWS_AS(map.add_observation(id, a, 3), InputError);
+  CHECK_THROWS_AS(map.keyframe(99), InputError);
+  CHECK_THROWS_AS(Map(1.0, 8), InputError);
+}

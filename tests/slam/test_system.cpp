@@ -1,0 +1,157 @@
+#include <catch2/catch.hpp>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "maskslam/backend/ceres_backend.hpp"
+#include "maskslam/error.hpp"
+#include "maskslam/eval/ate.hpp"
+#include "maskslam/reject/mask_rejector.hpp"
+#include "maskslam/reject/no_rejector.hpp"
+#include "maskslam/segment/ground_truth.hpp"
+#include "maskslam/segment/no_segmenter.hpp"
+#include "maskslam/sim/synthetic_sequence.hpp"
+#include "maskslam/slam/system.hpp"
+
+using namespace maskslam;
+
+namespace {
+
+struct RunSummary {
+  Trajectory trajectory;
+  Trajectory ground_truth;
+  std::size_t frames = 0;
+  std::size_t tracked_after_init = 0;
+  std::size_t frames_after_init = 0;
+  double path_length = 0.0;
+};
+
+WorldOptions small_world(int frames, bool moving) {
+  WorldOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.frames = frames;
+  options.moving_objects = moving;
+  return options;
+}
+
+SystemConfig deterministic_config(const World& world) {
+  SystemConfig config;
+  config.deterministic = true;
+  config.fps = world.options().fps;
+  config.extractor.n_features = 600;
+  return config;
+}
+
+template <class R>
+RunSummary run(const std::string& kind, const WorldOptions& options) {
+  const World world = make_world(kind, options);
+  System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world));
+  SyntheticSequence sequence(world);
+  RunSummary summary;
+  bool initialised = false;
+  while (auto frame = sequence.next()) {
+    const TrackResult result = slam.track(*frame);
+    ++summary.frames;
+    initialised = initialised || result.state == TrackingState::Ok;
+    if (initialised) {
+      ++summary.frames_after_init;
+      summary.tracked_after_init += result.state == TrackingState::Ok;
+    }
+  }
+  slam.finish();
+  summary.trajectory = slam.trajectory();
+  summary.ground_truth = world.trajectory();
+  for (std::size_t i = 1; i < summary.ground_truth.size(); ++i) {
+    summary.path_length += (summary.ground_truth[i].T_world_camera.translation() -
+                            summary.ground_truth[i - 1].T_world_camera.translation())
+                               .norm();
+  }
+  return summary;
+}
+
+double ate_rmse(const RunSummary& run) { return compute_ate(run.ground_truth, run.trajectory).error.rmse; }
+
+}  // namespace
+
+TEST_CASE("Static endoscope world: every frame tracked after initialisation, ATE under 1% of the path", "[system]") {
+  const RunSummary summary = run<MaskRejector>("endoscope", small_world(90, false));
+  INFO("tracked " << summary.tracked_after_init << " of " << summary.frames_after_init);
+  CHECK(summary.frames_after_init >= 80);
+  CHECK(summary.tracked_after_init == summary.frames_after_init);
+  const double rmse = ate_rmse(summary);
+  INFO("ATE " << rmse << " over a path of " << summary.path_length);
+  CHECK(rmse < 0.01 * summary.path_length);
+}
+
+TEST_CASE("Dynamic endoscope world: masking the instruments halves the ATE at least", "[system]") {
+  const WorldOptions options = small_world(90, true);
+  const RunSummary masked = run<MaskRejector>("endoscope", options);
+  const RunSummary unmasked = run<NoRejector>("endoscope", options);
+  const double masked_rmse = ate_rmse(masked);
+  const double unmasked_rmse = ate_rmse(unmasked);
+  INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
+  CHECK(masked.tracked_after_init == masked.frames_after_init);
+  CHECK(masked_rmse < 0.01 * masked.path_length);
+  // Measured: masked 0.000201, unmasked 0.000939 (79% lower).
+  CHECK(masked_rmse <= 0.5 * unmasked_rmse);
+}
+
+TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {
+  const WorldOptions options = small_world(40, true);
+  const RunSummary a = run<MaskRejector>("endoscope", options);
+  const RunSummary b = run<MaskRejector>("endoscope", options);
+  REQUIRE(a.trajectory.size() == b.trajectory.size());
+  REQUIRE(!a.trajectory.empty());
+  for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
+    REQUIRE(a.trajectory[i].timestamp == b.trajectory[i].timestamp);
+    REQUIRE(a.trajectory[i].T_world_camera.matrix() == b.trajectory[i].T_world_camera.matrix());
+  }
+}
+
+TEST_CASE("System rejects malformed images with InputError", "[system]") {
+  const World world = make_world("endoscope", small_world(3, false));
+  System<NoSegmenter, NoRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
+  const cv::Mat good = world.render(0).image;
+  CHECK_THROWS_AS(slam.track(cv::Mat(), 0.0), InputError);
+  CHECK_THROWS_AS(slam.track(cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.5)), 0.0), InputError);
+  CHECK_THROWS_AS(slam.track(cv::Mat(100, 100, CV_8UC3, cv::Scalar(0)), 0.0), InputError);
+  CHECK_THROWS_AS(slam.track(good, std::nan("")), InputError);
+  CHECK_NOTHROW(slam.track(good, 1.0));
+  CHECK_THROWS_AS(slam.track(good, 1.0), InputError);
+  PinholeCamera broken = world.camera();
+  broken.fx = -1;
+  CHECK_THROWS_AS((System<NoSegmenter, NoRejector, CeresBackend>(broken, deterministic_config(world))), InputError);
+}
+
+TEST_CASE("Blank and fully masked frames report a state instead of throwing, and tracking recovers", "[system]") {
+  const World world = make_world("endoscope", small_world(70, false));
+  System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
+  SyntheticSequence sequence(world);
+  const cv::Mat everything(240, 320, CV_8UC1, cv::Scalar(255));
+  std::map<int, TrackResult> results;
+  int index = 0;
+  while (auto frame = sequence.next()) {
+    if (index == 0) {
+      // Every keypoint rejected: initialisation cannot even start.
+      results[index] = slam.track(frame->image, frame->timestamp, &everything);
+    } else if (index >= 40 && index < 43) {
+      results[index] = slam.track(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), frame->timestamp, &everything);
+    } else {
+      results[index] = slam.track(*frame);
+    }
+    ++index;
+  }
+  CHECK(results[0].state == TrackingState::Initializing);
+  CHECK(results[0].keypoints_extracted == 0);
+  CHECK_FALSE(results[0].reason.empty());
+  CHECK(results[39].state == TrackingState::Ok);
+  for (int i = 40; i < 43; ++i) {
+    CHECK(results[i].state == TrackingState::Lost);
+    CHECK_FALSE(results[i].reason.empty());
+  }
+  // Relocalisation against the map brings tracking back once images return.
+  int recovered = 0;
+  for (int i = 43; i < 70; ++i) recovered += results[i].state == TrackingState::Ok;
+  CHECK(recovered >= 20);
+  CHECK(results[69].state == TrackingState::Ok);
+}
