@@ -98,6 +98,8 @@ if(MASKSLAM_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "MASKSLAM_BUILD_FUZZERS needs clang (CXX=clang++)")
   endif()
+  # Coverage instrumentation inside the library is what lets the fuzzer see into the parsers.
+  target_compile_options(maskslam PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
   file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
   foreach(source IN LISTS fuzz_sources)
     get_filename_component(name ${source} NAME_WE)

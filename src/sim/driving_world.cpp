@@ -34,22 +34,6 @@ enum MaterialId : int {
   kMaterialCount = 16
 };
 
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [0, 1) from a cell, a slot and the seed: buildings and parked cars depend on where they are,
-// not on the order they were built in.
-double cell_random(std::uint64_t seed, int i, int j, int slot) {
-  const std::uint64_t h = splitmix(seed ^ splitmix(static_cast<std::uint64_t>(i) * 73856093ull ^
-                                                   static_cast<std::uint64_t>(j) * 19349663ull ^
-                                                   static_cast<std::uint64_t>(slot) * 83492791ull));
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
-}
-
 cv::Mat to_bgr8(const cv::Mat& bgr_float) {
   cv::Mat out;
   bgr_float.convertTo(out, CV_8UC3, 255.0);
@@ -366,16 +350,16 @@ class DrivingModel : public SceneModel {
     const double y0 = j * kBlock + kRoadHalfWidth + kSidewalkWidth;
     const double side = kBlock - 2 * (kRoadHalfWidth + kSidewalkWidth);
     // Two or three buildings side by side along x, with alleys between them.
-    const int count = 2 + (cell_random(seed_, i, j, 0) < 0.5 ? 1 : 0);
+    const int count = 2 + (cell_uniform(seed_, i, j, 0) < 0.5 ? 1 : 0);
     const double gap = 2.5;
     const double width = (side - gap * (count - 1)) / count;
     for (int b = 0; b < count; ++b) {
       Solid building;
       building.shape = Shape::Box;
-      const double height = 9.0 + 24.0 * cell_random(seed_, i, j, 1 + b);
+      const double height = 9.0 + 24.0 * cell_uniform(seed_, i, j, 1 + b);
       building.center = Eigen::Vector3d(x0 + b * (width + gap) + width / 2, y0 + side / 2, height / 2);
       building.half = Eigen::Vector3d(width / 2, side / 2, height / 2);
-      building.material = kFacade0 + static_cast<int>(3 * cell_random(seed_, i, j, 10 + b));
+      building.material = kFacade0 + static_cast<int>(3 * cell_uniform(seed_, i, j, 10 + b));
       solids.push_back(building);
     }
     // Poles at the four corners of the block, on the sidewalk.
@@ -392,7 +376,7 @@ class DrivingModel : public SceneModel {
     // Parked cars in the parking lanes along the block's four sides.
     for (int edge = 0; edge < 4; ++edge) {
       for (int slot = 0; slot < 3; ++slot) {
-        if (cell_random(seed_, i, j, 20 + edge * 3 + slot) < 0.45) continue;
+        if (cell_uniform(seed_, i, j, 20 + edge * 3 + slot) < 0.45) continue;
         const double along = 14.0 + slot * 10.0;
         CarPose pose;
         const bool along_x = edge < 2;
@@ -400,7 +384,7 @@ class DrivingModel : public SceneModel {
         pose.position = along_x ? Eigen::Vector3d(i * kBlock + along, j * kBlock + lateral, 0.0)
                                 : Eigen::Vector3d(i * kBlock + lateral, j * kBlock + along, 0.0);
         pose.heading = along_x ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-        add_car(pose, kStaticInstance, static_cast<int>(5 * cell_random(seed_, i, j, 40 + edge * 3 + slot)), solids);
+        add_car(pose, kStaticInstance, static_cast<int>(5 * cell_uniform(seed_, i, j, 40 + edge * 3 + slot)), solids);
       }
     }
   }

@@ -19,6 +19,21 @@
 
 namespace maskslam::detail {
 
+/// Uniform in [0, 1) from a grid cell, a slot and the seed (splitmix64 hashing), so that procedurally placed
+/// structure depends on where it is, not on the order it was built in.
+inline double cell_uniform(std::uint64_t seed, int i, int j, int slot) {
+  const auto splitmix = [](std::uint64_t x) {
+    x += 0x9E3779B97F4A7C15ull;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+    return x ^ (x >> 31);
+  };
+  const std::uint64_t h = splitmix(seed ^ splitmix(static_cast<std::uint64_t>(i) * 73856093ull ^
+                                                   static_cast<std::uint64_t>(j) * 19349663ull ^
+                                                   static_cast<std::uint64_t>(slot) * 83492791ull));
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
+
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // A tiling BGR texture with its mip pyramid, addressed in metres. Sampling picks the pyramid level whose

@@ -35,20 +35,6 @@ enum MaterialId : int { kSeabed = 0, kRock = 1, kFish0 = 2, kDust = 5, kParticle
 const cv::Vec3f kBeta(0.12f, 0.15f, 0.35f);      // attenuation per metre, B G R
 const cv::Vec3f kVeiling(0.30f, 0.22f, 0.04f);    // water colour A
 
-std::uint64_t splitmix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-
-double hashed_uniform(std::uint64_t seed, int i, int j, int slot) {
-  const std::uint64_t h = splitmix(seed ^ splitmix(static_cast<std::uint64_t>(i) * 73856093ull ^
-                                                   static_cast<std::uint64_t>(j) * 19349663ull ^
-                                                   static_cast<std::uint64_t>(slot) * 83492791ull));
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
-}
-
 cv::Mat seabed_texture(std::mt19937& rng) {
   const int n = 1024;
   const cv::Mat tone = tileable_fractal(n, 8, 6, rng);
@@ -310,15 +296,15 @@ class UnderwaterModel : public SceneModel {
     const int cj = static_cast<int>(std::floor(eye.y() / kRockCell));
     for (int i = ci - range; i <= ci + range; ++i) {
       for (int j = cj - range; j <= cj + range; ++j) {
-        if (hashed_uniform(seed_, i, j, 0) > 0.45) continue;
+        if (cell_uniform(seed_, i, j, 0) > 0.45) continue;
         Solid rock;
         rock.shape = Shape::Ellipsoid;
-        const double x = (i + hashed_uniform(seed_, i, j, 1)) * kRockCell;
-        const double y = (j + hashed_uniform(seed_, i, j, 2)) * kRockCell;
-        rock.half = Eigen::Vector3d(0.25 + 0.4 * hashed_uniform(seed_, i, j, 3), 0.2 + 0.3 * hashed_uniform(seed_, i, j, 4),
-                                    0.15 + 0.25 * hashed_uniform(seed_, i, j, 5));
+        const double x = (i + cell_uniform(seed_, i, j, 1)) * kRockCell;
+        const double y = (j + cell_uniform(seed_, i, j, 2)) * kRockCell;
+        rock.half = Eigen::Vector3d(0.25 + 0.4 * cell_uniform(seed_, i, j, 3), 0.2 + 0.3 * cell_uniform(seed_, i, j, 4),
+                                    0.15 + 0.25 * cell_uniform(seed_, i, j, 5));
         rock.center = Eigen::Vector3d(x, y, height(x, y) - 0.3 * rock.half.z());
-        rock.R_world_local = axis_rotation(Eigen::Vector3d::UnitZ(), 2 * kPi * hashed_uniform(seed_, i, j, 6));
+        rock.R_world_local = axis_rotation(Eigen::Vector3d::UnitZ(), 2 * kPi * cell_uniform(seed_, i, j, 6));
         rock.material = kRock;
         solids.push_back(rock);
       }
