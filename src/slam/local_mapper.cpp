@@ -12,25 +12,12 @@
 namespace maskslam {
 namespace {
 
-constexpr int kStrictDistance = 50;
 constexpr double kChi2OneDof95 = 3.841;
 /// Fusion searches this many octave-scaled pixels around a projection (ORB-SLAM's Fuse).
 constexpr float kFusionRadius = 3.0f;
 
 Eigen::Vector2d normalized_of(const PinholeCamera& camera, const Eigen::Vector2d& undistorted_pixel) {
   return {(undistorted_pixel.x() - camera.cx) / camera.fx, (undistorted_pixel.y() - camera.cy) / camera.fy};
-}
-
-double median_depth(const Map& map, const KeyFrame& keyframe) {
-  std::vector<double> depths;
-  for (MapPointId point : keyframe.map_points) {
-    if (point != kNoMapPoint && map.has_point(point)) {
-      depths.push_back(depth_in(keyframe.T_camera_world, map.point(point).position_world));
-    }
-  }
-  if (depths.empty()) return 0.0;
-  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
-  return depths[depths.size() / 2];
 }
 
 }  // namespace
@@ -88,7 +75,7 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
     const KeyFrame& kf2 = map_.keyframe(neighbour_id);
     const Eigen::Vector3d c1 = kf1.camera_centre_world();
     const Eigen::Vector3d c2 = kf2.camera_centre_world();
-    const double depth2 = median_depth(map_, kf2);
+    const double depth2 = map_.median_depth(neighbour_id);
     if (!(depth2 > 0) || (c2 - c1).norm() / depth2 < options_.min_baseline_depth_ratio) continue;
 
     // Essential matrix of the pair in normalized coordinates: x2^T E x1 = 0.
@@ -110,7 +97,7 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
       if (!(line_norm > 0)) continue;
       const std::uint8_t* d1 = kf1.descriptors.ptr<std::uint8_t>(int(i));
       int best = -1;
-      int best_distance = kStrictDistance + 1;
+      int best_distance = detail::kStrictDistance + 1;
       for (int j : free2) {
         const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(j));
         if (distance >= best_distance) continue;
@@ -141,7 +128,7 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
       const int octave2 = b.keypoints[j].octave;
       const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
       TriangulationChecks checks;
-      checks.max_reprojection_error_sq = 5.991 * sigma * sigma;
+      checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
       const std::optional<Eigen::Vector3d> p_world =
           triangulate_checked(a.T_camera_world, normalized_of(camera_, a.undistorted[std::size_t(i)]), b.T_camera_world,
                               normalized_of(camera_, b.undistorted[j]), checks);
@@ -178,7 +165,7 @@ void fuse_into(Map& map, const PinholeCamera& camera, KeyFrameId target, const s
   if (projected.empty()) return;
   const KeypointGrid grid(kf.keypoints, cv::Size(camera.width, camera.height));
   MatcherOptions options;
-  options.max_distance = kStrictDistance;
+  options.max_distance = detail::kStrictDistance;
   options.ratio = 1.0f;
   options.check_orientation = false;
   const std::vector<cv::DMatch> matches = match_by_projection(
@@ -192,7 +179,7 @@ void fuse_into(Map& map, const PinholeCamera& camera, KeyFrameId target, const s
     const Eigen::Vector3d p_camera = keyframe.T_camera_world * map.point(id).position_world;
     const Eigen::Vector2d error = camera.project(p_camera) - Eigen::Vector2d(kp.pt.x, kp.pt.y);
     const double sigma = std::pow(scale_factor, kp.octave);
-    if (error.squaredNorm() > 5.991 * sigma * sigma) continue;
+    if (error.squaredNorm() > kChi2TwoDof95 * sigma * sigma) continue;
     const MapPointId existing = keyframe.map_points[std::size_t(m.trainIdx)];
     if (existing != kNoMapPoint && map.has_point(existing)) {
       if (existing == id) continue;

@@ -291,6 +291,17 @@ void Map::update_normal_and_depth(MapPointId point_id) {
   p.min_distance = p.max_distance / std::pow(scale_factor_, n_levels_ - 1);
 }
 
+double Map::median_depth(KeyFrameId keyframe_id) const {
+  const KeyFrame& kf = keyframe(keyframe_id);
+  std::vector<double> depths;
+  for (MapPointId point_id : kf.map_points) {
+    if (point_id != kNoMapPoint && has_point(point_id)) depths.push_back((kf.T_camera_world * point(point_id).position_world).z());
+  }
+  if (depths.empty()) return 0.0;
+  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
+  return depths[depths.size() / 2];
+}
+
 int Map::predict_octave(const MapPoint& p, double distance) const {
   if (!(distance > 0) || !(p.max_distance > 0)) return 0;
   // The tolerance keeps a distance exactly at a level's boundary on that level despite rounding in log.

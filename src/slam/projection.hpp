@@ -10,6 +10,9 @@
 
 namespace maskslam::detail {
 
+/// ORB-SLAM's descriptor threshold (TH_LOW) for matching that no geometry guides.
+inline constexpr int kStrictDistance = 50;
+
 /// The point's projection into a camera at T_camera_world, when it lies in front, inside the image, within
 /// its scale-invariance distances (with ORB-SLAM's 0.8 / 1.2 slack) and seen at most 60 degrees off its
 /// mean viewing direction. The radius is radius_factor x the predicted octave's scale.

@@ -39,8 +39,7 @@ Frame build_frame(const cv::Mat& image, const OrbFeatures& features, const std::
     frame.keypoints.push_back(kp);
     frame.descriptors.push_back(features.descriptors.row(int(i)));
     const Eigen::Vector2d pixel(kp.pt.x, kp.pt.y);
-    const Eigen::Vector2d normalized =
-        camera.undistort_normalized(Eigen::Vector2d((pixel.x() - camera.cx) / camera.fx, (pixel.y() - camera.cy) / camera.fy));
+    const Eigen::Vector2d normalized = camera.normalize_pixel(pixel);
     frame.normalized.push_back(normalized);
     frame.undistorted.emplace_back(camera.fx * normalized.x() + camera.cx, camera.fy * normalized.y() + camera.cy);
     const cv::Point p(std::clamp(int(std::lround(kp.pt.x)), 0, image.cols - 1),

@@ -13,8 +13,7 @@
 namespace maskslam {
 namespace {
 
-// ORB-SLAM's descriptor thresholds: strict for unguided matching, loose when the geometry guides the search.
-constexpr int kStrictDistance = 50;
+// Loose descriptor threshold for searches the geometry guides (ORB-SLAM's TH_HIGH).
 constexpr int kGuidedDistance = 100;
 
 // Local keyframes for local-map tracking: enough to cover the view, bounded so the cost stays flat.
@@ -136,7 +135,7 @@ TrackResult Tracker::initialize(Frame& frame) {
   expected.reserve(reference.size());
   for (const cv::KeyPoint& kp : reference.keypoints) expected.push_back(kp.pt);
   MatcherOptions match_options;
-  match_options.max_distance = kStrictDistance;
+  match_options.max_distance = detail::kStrictDistance;
   match_options.ratio = 0.9f;
   const std::vector<cv::DMatch> matches = match_in_window(reference.features(), expected, frame.features(), frame.grid,
                                                           options.init_search_radius, match_options);
@@ -181,14 +180,9 @@ TrackResult Tracker::initialize(Frame& frame) {
   detail::MapBundle bundle = detail::build_bundle(map_, camera_, {first, second}, {first});
   detail::apply_bundle(map_, bundle, backend_.optimize_global(bundle.problem));
 
-  std::vector<double> depths;
-  for (MapPointId point : map_.keyframe(first).map_points) {
-    if (point != kNoMapPoint && map_.has_point(point)) {
-      depths.push_back(depth_in(map_.keyframe(first).T_camera_world, map_.point(point).position_world));
-    }
-  }
+  const double median_depth = map_.median_depth(first);
   const int tracked_second = map_.keyframe(second).tracked_map_points();
-  if (depths.empty() || tracked_second < options.init_min_matches) {
+  if (median_depth == 0.0 || tracked_second < options.init_min_matches) {
     map_.clear();
     lock.unlock();
     restart_from("");
@@ -196,8 +190,6 @@ TrackResult Tracker::initialize(Frame& frame) {
                     ")";
     return result;
   }
-  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
-  const double median_depth = depths[depths.size() / 2];
   if (!(median_depth > 0)) {
     map_.clear();
     lock.unlock();
@@ -322,7 +314,7 @@ bool Tracker::track_reference_keyframe(Frame& frame) {
     descriptors.push_back(reference.descriptors.row(int(i)));
   }
   MatcherOptions options;
-  options.max_distance = kStrictDistance;
+  options.max_distance = detail::kStrictDistance;
   options.ratio = 0.7f;
   const std::vector<cv::DMatch> matches =
       match_brute_force(FeatureView(keypoints, descriptors), frame.features(), options);
@@ -413,7 +405,7 @@ bool Tracker::relocalize(Frame& frame) {
   };
   std::vector<Candidate> candidates;
   MatcherOptions options;
-  options.max_distance = kStrictDistance;
+  options.max_distance = detail::kStrictDistance;
   options.ratio = 0.75f;
   for (const auto& [id, keyframe] : map_.keyframes()) {
     const std::vector<cv::DMatch> matches = match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors),

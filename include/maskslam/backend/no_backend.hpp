@@ -42,9 +42,7 @@ class NoBackend {
     double sigma_sum = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       points[i] = problem.observations[i].p_world;
-      const Eigen::Vector2d& uv = problem.observations[i].pixel;
-      observed[i] = problem.camera.undistort_normalized(
-          Eigen::Vector2d((uv.x() - problem.camera.cx) / problem.camera.fx, (uv.y() - problem.camera.cy) / problem.camera.fy));
+      observed[i] = problem.camera.normalize_pixel(problem.observations[i].pixel);
       sigma_sum += problem.observations[i].sigma;
     }
     const double focal = 0.5 * (problem.camera.fx + problem.camera.fy);

@@ -49,6 +49,8 @@ class Map {
   void update_descriptor(MapPointId point);
   /// Recomputes mean viewing direction and scale-invariance distances from the observations.
   void update_normal_and_depth(MapPointId point);
+  /// Median depth (camera z, map units) of the points the keyframe observes; 0 when it observes none.
+  double median_depth(KeyFrameId keyframe) const;
   /// The pyramid level at which a point at `distance` metres is expected to be detected.
   int predict_octave(const MapPoint& point, double distance) const;
 
