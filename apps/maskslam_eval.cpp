@@ -32,6 +32,8 @@ constexpr const char* kUsage = R"(usage:
              rot_rmse= rot_mean= rot_median= rot_max= (degrees) scale= n=
   maskslam-eval jerk EST [--stencil eq23|interpolating] [--format tum|kitti]
       prints mean= (mean jerk norm, m/s^3) n=
+  maskslam-eval length TRAJ [--format tum|kitti]
+      prints length= (distance travelled by the camera centre, metres) n=
   maskslam-eval seg GT_MASK_DIR PRED_MASK_DIR
       prints iou= dice= pixel_accuracy= (per-image mean) micro_iou= micro_dice= micro_pixel_accuracy= n=
 Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.
@@ -161,6 +163,14 @@ int run_jerk(int argc, char** argv) {
   return 0;
 }
 
+int run_length(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 1, {"format"});
+  const auto trajectory =
+      read_trajectory(arguments.positional[0], arguments.option("format", {"tum", "kitti"}, "tum"));
+  print_values({{"length", maskslam::path_length(trajectory)}, {"n", double(trajectory.size())}});
+  return 0;
+}
+
 cv::Mat read_mask(const std::string& path) {
   cv::Mat mask = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (mask.empty()) throw maskslam::InputError("cannot read the image", path);
@@ -212,6 +222,7 @@ int main(int argc, char** argv) {
     if (command == "rpe") return run_rpe(argc, argv);
     if (command == "jerk") return run_jerk(argc, argv);
     if (command == "seg") return run_seg(argc, argv);
+    if (command == "length") return run_length(argc, argv);
     if (command == "-h" || command == "--help" || command == "help") {
       std::cout << kUsage;
       return 0;

@@ -1,10 +1,11 @@
 // maskslam-label: writes one mask per image (255 = reject) for hand correction, the way the underwater seed
 // bootstrapped its dataset.
 //
-//   maskslam-label --method endoscope|motion|underwater --out DIR IMAGES...
+//   maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE] --out DIR IMAGES...
 //
 // DIR/NAME.png is the mask of IMAGES/NAME.EXT. `motion` compares consecutive images in the order given,
-// so the first mask of a motion run is empty.
+// so the first mask of a motion run is empty. The network methods use models/ (segment/network_presets.hpp)
+// unless --model names another ONNX file.
 
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,8 @@
 #include "maskslam/error.hpp"
 #include "maskslam/segment/endoscope.hpp"
 #include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/network_presets.hpp"
+#include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 
 namespace {
@@ -27,13 +30,15 @@ namespace fs = std::filesystem;
 using SegmentFunction = std::function<cv::Mat(const maskslam::SegmentationInput&)>;
 
 constexpr const char* kUsage =
-    "usage: maskslam-label --method endoscope|motion|underwater --out DIR IMAGES...\n"
+    "usage: maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE]\n"
+    "                      --out DIR IMAGES...\n"
     "Writes DIR/NAME.png (CV_8UC1, 255 = reject) for every IMAGES/NAME.EXT. motion uses the images in the\n"
-    "order given, as consecutive frames. The network methods (ternausnet, icnet, fcn8s) are not available in\n"
-    "this build.\n";
+    "order given, as consecutive frames. ternausnet, icnet and fcn8s run the shipped networks (models/, or\n"
+    "$MASKSLAM_MODEL_DIR), or the ONNX file given by --model.\n";
 
 struct Arguments {
   std::string method;
+  std::string model;
   fs::path out;
   std::vector<fs::path> images;
 };
@@ -46,11 +51,13 @@ Arguments parse(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       std::exit(0);
     }
-    if (argument == "--method" || argument == "--out") {
+    if (argument == "--method" || argument == "--model" || argument == "--out") {
       if (i + 1 == argc) throw maskslam::InputError(argument + " needs a value");
       const std::string value = argv[++i];
       if (argument == "--method") {
         arguments.method = value;
+      } else if (argument == "--model") {
+        arguments.model = value;
       } else {
         arguments.out = value;
       }
@@ -66,7 +73,18 @@ Arguments parse(int argc, char** argv) {
   return arguments;
 }
 
-SegmentFunction make_segmenter(const std::string& method) {
+SegmentFunction network_segmenter(const maskslam::OnnxSegmenter::Options& options) {
+  return [segmenter = maskslam::OnnxSegmenter(options)](const maskslam::SegmentationInput& input) mutable {
+    return segmenter.segment(input);
+  };
+}
+
+SegmentFunction make_segmenter(const std::string& method, const std::string& model) {
+  const bool network = method == "ternausnet" || method == "icnet" || method == "fcn8s";
+  if (!model.empty() && !network) throw maskslam::InputError("--model applies to ternausnet, icnet and fcn8s only");
+  if (method == "ternausnet") return network_segmenter(maskslam::ternausnet16_options(model));
+  if (method == "icnet") return network_segmenter(maskslam::icnet_options(model));
+  if (method == "fcn8s") return network_segmenter(maskslam::fcn8s_options(model));
   if (method == "endoscope") {
     return [segmenter = maskslam::EndoscopeSegmenter()](const maskslam::SegmentationInput& input) {
       return segmenter.segment(input);
@@ -82,11 +100,12 @@ SegmentFunction make_segmenter(const std::string& method) {
       return segmenter.segment(input);
     };
   }
-  throw maskslam::InputError("unknown --method " + method + " (this build has endoscope, motion, underwater)");
+  throw maskslam::InputError("unknown --method " + method +
+                             " (expected endoscope, motion, underwater, ternausnet, icnet or fcn8s)");
 }
 
 int run(const Arguments& arguments) {
-  SegmentFunction segment = make_segmenter(arguments.method);
+  SegmentFunction segment = make_segmenter(arguments.method, arguments.model);
   std::set<fs::path> outputs;
   for (const fs::path& image : arguments.images) {
     const fs::path output = arguments.out / image.filename().replace_extension(".png");

@@ -17,9 +17,11 @@ constexpr const char* kUsage =
     "usage: maskslam-synth --world endoscope|driving|underwater --frames N --seed S --out DIR\n"
     "                      [--width W --height H --fps F] [--dynamic-fraction X | --static]\n"
     "                      [--path open|loop] [--objects N] [--object-speed X] [--object-size X]\n"
-    "                      [--noise SIGMA] [--no-overlay] [--no-vignetting] [--preview FRAME PNG]\n"
+    "                      [--noise SIGMA] [--no-overlay] [--no-vignetting] [--motion-blur [--exposure X]]\n"
+    "                      [--preview FRAME PNG]\n"
     "Same arguments give byte-identical output. --static: the same camera path without moving objects.\n"
     "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
+    "--motion-blur: average five instants over the exposure (X of the frame interval, default 0.5).\n"
     "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
 
 double parse_number(const std::string& flag, const std::string& value) {
@@ -69,6 +71,10 @@ int main(int argc, char** argv) {
         options.vignetting = false;
         continue;
       }
+      if (flag == "--motion-blur") {
+        options.motion_blur = true;
+        continue;
+      }
       if (flag == "--preview") {
         if (i + 2 >= argc) throw maskslam::InputError("--preview needs a frame index and a PNG path");
         preview_frame = parse_integer(flag, argv[++i]);
@@ -94,6 +100,7 @@ int main(int argc, char** argv) {
       else if (flag == "--object-speed") options.object_speed = parse_number(flag, value);
       else if (flag == "--object-size") options.object_size = parse_number(flag, value);
       else if (flag == "--noise") options.noise_sigma = parse_number(flag, value);
+      else if (flag == "--exposure") options.exposure = parse_number(flag, value);
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;

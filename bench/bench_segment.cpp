@@ -1,14 +1,20 @@
-// Speed of the weight-free segmenters per frame at 320x256 and 640x480, on 1 and 2 OpenCV threads.
-// Targets (issue 5): endoscope and underwater >= 100 Hz at 640x480 on one thread, motion >= 30 Hz.
+// Speed of the segmenters per frame at 320x256 and 640x480, on 1 and 2 OpenCV threads, in wall time (CPU
+// time of the calling thread would hide the second thread's work). Targets (issue 5): endoscope and
+// underwater >= 100 Hz at 640x480 on one thread, motion >= 30 Hz. The networks run the shipped models of
+// models/ (or $MASKSLAM_MODEL_DIR) and are skipped when a model is absent.
 
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "../tests/segment/synthetic_scenes.hpp"
+#include "maskslam/error.hpp"
 #include "maskslam/segment/dehaze.hpp"
 #include "maskslam/segment/endoscope.hpp"
 #include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/network_presets.hpp"
+#include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 
 using namespace maskslam;
@@ -22,6 +28,8 @@ cv::Size size_of(const benchmark::State& state) {
 template <class Segment>
 void run(benchmark::State& state, Segment&& segment) {
   cv::setNumThreads(static_cast<int>(state.range(1)));
+  // One untimed call: the first frames of a process grow the heap, which is not the segmenter's cost.
+  benchmark::DoNotOptimize(segment());
   for (auto _ : state) benchmark::DoNotOptimize(segment());
   state.SetItemsProcessed(state.iterations());
   cv::setNumThreads(-1);
@@ -58,8 +66,25 @@ void motion(benchmark::State& state) {
   });
 }
 
+template <OnnxSegmenter::Options (*preset)(const std::string&)>
+void network(benchmark::State& state) {
+  try {
+    OnnxSegmenter::Options options = preset({});
+    options.threads = static_cast<int>(state.range(1));
+    OnnxSegmenter segmenter(options);
+    const test::LabelledImage scene = test::endoscope_scene(size_of(state), 7, 2, true);
+    benchmark::DoNotOptimize(segmenter.segment({scene.image}));
+    for (auto _ : state) benchmark::DoNotOptimize(segmenter.segment({scene.image}));
+    state.SetItemsProcessed(state.iterations());
+  } catch (const InputError& error) {
+    state.SkipWithError(error.what());
+  }
+}
+
+OnnxSegmenter::Options icnet(const std::string& model_path) { return icnet_options(model_path); }
+
 void sizes_and_threads(benchmark::internal::Benchmark* benchmark) {
-  benchmark->ArgNames({"width", "threads"})->Unit(benchmark::kMillisecond);
+  benchmark->ArgNames({"width", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
   for (int width : {320, 640}) {
     for (int threads : {1, 2}) benchmark->Args({width, threads});
   }
@@ -71,3 +96,6 @@ BENCHMARK(endoscope)->Apply(sizes_and_threads);
 BENCHMARK(underwater)->Apply(sizes_and_threads);
 BENCHMARK(dehaze)->Apply(sizes_and_threads);
 BENCHMARK(motion)->Apply(sizes_and_threads);
+BENCHMARK(network<ternausnet16_options>)->Name("ternausnet16")->Apply(sizes_and_threads);
+BENCHMARK(network<icnet>)->Name("icnet")->Apply(sizes_and_threads);
+BENCHMARK(network<fcn8s_options>)->Name("fcn8s")->Apply(sizes_and_threads);

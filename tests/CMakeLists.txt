@@ -41,6 +41,13 @@ if(NOT MASKSLAM_SANITIZE)
   set_tests_properties(cmake_consumer PROPERTIES TIMEOUT 600)
 endif()
 
+# The training tools: a few steps of every architecture must lower the loss and export an ONNX file that
+# cv2.dnn loads and that matches torch. Python is not instrumented, so the sanitizer build skips it.
+if(NOT MASKSLAM_SANITIZE)
+  add_test(NAME training_smoke COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/train/smoke_test.py)
+  set_tests_properties(training_smoke PROPERTIES TIMEOUT 300 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+endif()
+
 # A type that does not model a policy concept must fail to compile with the concept's own message.
 foreach(case IN ITEMS "broken_segmenter|Segmenter: segment\\(\\) must return cv::Mat"
                       "broken_rejector|FeatureRejector: needs a member")

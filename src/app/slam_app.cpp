@@ -3,11 +3,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -29,7 +31,9 @@
 #include "maskslam/segment/endoscope.hpp"
 #include "maskslam/segment/ground_truth.hpp"
 #include "maskslam/segment/motion.hpp"
+#include "maskslam/segment/network_presets.hpp"
 #include "maskslam/segment/no_segmenter.hpp"
+#include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 #include "maskslam/slam/system.hpp"
 
@@ -40,12 +44,14 @@ struct Arguments {
   std::string dataset;
   std::string settings;
   std::string segmenter;
+  std::string model;
   std::string rejector;
   std::string backend;
   std::string out;
   bool deterministic = false;
   bool quiet = false;
   long max_frames = -1;
+  int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
 
 class UsageError : public std::runtime_error {
@@ -56,8 +62,19 @@ class UsageError : public std::runtime_error {
 void print_usage(const std::string& program, std::ostream& out) {
   out << "usage: " << program
       << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
-         "       [--segmenter none|gt|endoscope|motion|underwater] [--rejector none|mask|epipolar|mask+epipolar]\n"
+         "       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]\n"
+         "       [--rejector none|mask|epipolar|mask+epipolar] [--mask-dilation PIXELS]\n"
          "       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR\n";
+}
+
+long count(const std::string& option, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0' || n < 0 || errno == ERANGE || n > std::numeric_limits<int>::max()) {
+    throw UsageError(option + " takes a count, got " + text);
+  }
+  return n;
 }
 
 Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
@@ -74,17 +91,15 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     if (arg == "--dataset") a.dataset = value(i);
     else if (arg == "--settings") a.settings = value(i);
     else if (arg == "--segmenter") a.segmenter = value(i);
+    else if (arg == "--model") a.model = value(i);
     else if (arg == "--rejector") a.rejector = value(i);
     else if (arg == "--backend") a.backend = value(i);
     else if (arg == "--out") a.out = value(i);
     else if (arg == "--deterministic") a.deterministic = true;
     else if (arg == "--quiet") a.quiet = true;
-    else if (arg == "--max-frames") {
-      const std::string v = value(i);
-      char* end = nullptr;
-      a.max_frames = std::strtol(v.c_str(), &end, 10);
-      if (end == v.c_str() || *end != '\0' || a.max_frames < 0) throw UsageError("--max-frames takes a count, got " + v);
-    } else {
+    else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
+    else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
+    else {
       throw UsageError("unknown argument " + arg);
     }
   }
@@ -96,7 +111,10 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     }
     throw UsageError(std::string("unknown ") + what + " " + v);
   };
-  one_of(a.segmenter, {"none", "gt", "endoscope", "motion", "underwater"}, "segmenter");
+  one_of(a.segmenter, {"none", "gt", "endoscope", "motion", "underwater", "ternausnet", "icnet", "fcn8s"}, "segmenter");
+  if (!a.model.empty() && a.segmenter != "ternausnet" && a.segmenter != "icnet" && a.segmenter != "fcn8s") {
+    throw UsageError("--model needs --segmenter ternausnet, icnet or fcn8s");
+  }
   one_of(a.rejector, {"none", "mask", "epipolar", "mask+epipolar"}, "rejector");
   one_of(a.backend, {"ceres", "none"}, "backend");
   return a;
@@ -187,9 +205,21 @@ void progress(std::size_t done, std::optional<std::size_t> total, const TrackRes
   std::fflush(stderr);
 }
 
+// The rejector of the run: the mask stage takes --mask-dilation, the other stages their defaults.
+template <class R>
+R make_rejector(const Arguments& a) {
+  if constexpr (std::is_same_v<R, MaskRejector>) {
+    return MaskRejector({.dilation_radius = a.mask_dilation});
+  } else if constexpr (std::is_same_v<R, ChainedRejector<MaskRejector, EpipolarRejector>>) {
+    return R(make_rejector<MaskRejector>(a), EpipolarRejector{});
+  } else {
+    return R{};
+  }
+}
+
 template <class S, class R, class B>
 int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
-        std::optional<SequenceFrame> first) {
+        std::optional<SequenceFrame> first, S segmenter) {
   SystemConfig config;
   config.deterministic = a.deterministic;
   config.fps = settings.fps;
@@ -198,7 +228,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.extractor.n_levels = settings.orb.n_levels;
   config.extractor.ini_th_fast = settings.orb.ini_th_fast;
   config.extractor.min_th_fast = settings.orb.min_th_fast;
-  System<S, R, B> slam(settings.camera, config);
+  System<S, R, B> slam(settings.camera, config, std::move(segmenter), make_rejector<R>(a));
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   std::vector<FrameStats> stats;
@@ -291,20 +321,30 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
 // Maps the runtime names onto System<S, R, B>, one policy at a time.
 template <class S, class R>
 int with_backend(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
-                 std::optional<SequenceFrame> f) {
-  if (a.backend == "none") return run<S, R, NoBackend>(a, d, s, c, std::move(f));
-  return run<S, R, CeresBackend>(a, d, s, c, std::move(f));
+                 std::optional<SequenceFrame> f, S segmenter) {
+  if (a.backend == "none") return run<S, R, NoBackend>(a, d, s, c, std::move(f), std::move(segmenter));
+  return run<S, R, CeresBackend>(a, d, s, c, std::move(f), std::move(segmenter));
 }
 
 template <class S>
 int with_rejector(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
-                  std::optional<SequenceFrame> f) {
-  if (a.rejector == "none") return with_backend<S, NoRejector>(a, d, s, c, std::move(f));
-  if (a.rejector == "epipolar") return with_backend<S, EpipolarRejector>(a, d, s, c, std::move(f));
-  if (a.rejector == "mask+epipolar") {
-    return with_backend<S, ChainedRejector<MaskRejector, EpipolarRejector>>(a, d, s, c, std::move(f));
+                  std::optional<SequenceFrame> f, S segmenter = {}) {
+  if (a.rejector == "none") return with_backend<S, NoRejector>(a, d, s, c, std::move(f), std::move(segmenter));
+  if (a.rejector == "epipolar") {
+    return with_backend<S, EpipolarRejector>(a, d, s, c, std::move(f), std::move(segmenter));
   }
-  return with_backend<S, MaskRejector>(a, d, s, c, std::move(f));
+  if (a.rejector == "mask+epipolar") {
+    return with_backend<S, ChainedRejector<MaskRejector, EpipolarRejector>>(a, d, s, c, std::move(f),
+                                                                             std::move(segmenter));
+  }
+  return with_backend<S, MaskRejector>(a, d, s, c, std::move(f), std::move(segmenter));
+}
+
+// The three networks are one type with different options, so they share one System instantiation.
+OnnxSegmenter::Options network_options(const Arguments& a) {
+  if (a.segmenter == "ternausnet") return ternausnet16_options(a.model);
+  if (a.segmenter == "icnet") return icnet_options(a.model);
+  return fcn8s_options(a.model);
 }
 
 int dispatch(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
@@ -313,6 +353,9 @@ int dispatch(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const
   if (a.segmenter == "endoscope") return with_rejector<EndoscopeSegmenter>(a, d, s, c, std::move(f));
   if (a.segmenter == "motion") return with_rejector<MotionSegmenter>(a, d, s, c, std::move(f));
   if (a.segmenter == "underwater") return with_rejector<UnderwaterSegmenter>(a, d, s, c, std::move(f));
+  if (a.segmenter == "ternausnet" || a.segmenter == "icnet" || a.segmenter == "fcn8s") {
+    return with_rejector(a, d, s, c, std::move(f), OnnxSegmenter(network_options(a)));
+  }
   return with_rejector<GroundTruthMasks>(a, d, s, c, std::move(f));
 }
 

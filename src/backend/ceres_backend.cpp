@@ -101,6 +101,27 @@ std::vector<bool> usable_now(const PinholeCamera& camera, const Parameters& para
   return usable;
 }
 
+// A residual whose point is held fixed (every one of motion-only BA): the point is a constant of the cost
+// rather than a constant parameter block, so Ceres has no point blocks to track, and the Jacobian is the
+// analytic one, which together cut motion-only BA several times over.
+class FixedPointReprojectionCost final : public ceres::SizedCostFunction<ReprojectionError::kResiduals,
+                                                                         ReprojectionError::kQuaternionSize,
+                                                                         ReprojectionError::kTranslationSize> {
+ public:
+  FixedPointReprojectionCost(const ReprojectionError& error, const std::array<double, 3>& p_world)
+      : error_(error), p_world_(p_world) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    return error_.evaluate_with_pose_jacobians(parameters[0], parameters[1], p_world_.data(), residuals,
+                                               jacobians != nullptr ? jacobians[0] : nullptr,
+                                               jacobians != nullptr ? jacobians[1] : nullptr);
+  }
+
+ private:
+  ReprojectionError error_;
+  std::array<double, 3> p_world_;
+};
+
 struct PassResult {
   bool usable = false;
   int iterations = 0;
@@ -136,11 +157,17 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
     const Residual& residual = residuals[k];
     PoseBlock& pose = parameters.poses[residual.pose];
     double* point = parameters.points[residual.point].data();
-    auto* cost = new ceres::AutoDiffCostFunction<ReprojectionError, ReprojectionError::kResiduals,
-                                                 ReprojectionError::kQuaternionSize,
-                                                 ReprojectionError::kTranslationSize, ReprojectionError::kPointSize>(
-        new ReprojectionError(camera, residual.pixel, residual.sigma));
-    problem.AddResidualBlock(cost, robust ? &huber : nullptr, pose.q.data(), pose.t.data(), point);
+    const ReprojectionError error(camera, residual.pixel, residual.sigma);
+    if (parameters.point_fixed[residual.point]) {
+      auto* cost = new FixedPointReprojectionCost(error, parameters.points[residual.point]);
+      problem.AddResidualBlock(cost, robust ? &huber : nullptr, pose.q.data(), pose.t.data());
+    } else {
+      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionError, ReprojectionError::kResiduals,
+                                                   ReprojectionError::kQuaternionSize,
+                                                   ReprojectionError::kTranslationSize, ReprojectionError::kPointSize>(
+          new ReprojectionError(error));
+      problem.AddResidualBlock(cost, robust ? &huber : nullptr, pose.q.data(), pose.t.data(), point);
+    }
     if (!pose_added[residual.pose]) {
       pose_added[residual.pose] = true;
       problem.SetManifold(pose.q.data(), &quaternion_manifold);
@@ -153,14 +180,10 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
         ++moving_poses;
       }
     }
-    if (!point_added[residual.point]) {
+    if (!point_added[residual.point] && !parameters.point_fixed[residual.point]) {
       point_added[residual.point] = true;
       ordering->AddElementToGroup(point, 0);
-      if (parameters.point_fixed[residual.point]) {
-        problem.SetParameterBlockConstant(point);
-      } else {
-        moving_points = true;
-      }
+      moving_points = true;
     }
   }
   if (moving_poses == 0 && !moving_points) return result;
@@ -180,7 +203,9 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
     // Points alone decouple into independent 3x3 systems; the block-sparse Cholesky exploits that.
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   } else {
-    solver_options.linear_solver_type = ceres::DENSE_QR;
+    // Poses alone (motion-only BA): a few 6-dof blocks over hundreds of residuals, where forming the small
+    // normal equations costs a fraction of a QR of the tall Jacobian.
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
 
   ceres::Solver::Summary summary;
@@ -191,18 +216,6 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
   result.usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
   if (!result.usable) parameters = saved;
   return result;
-}
-
-void check_indices(const BundleProblem& problem) {
-  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
-    const BundleObservation& observation = problem.observations[k];
-    if (observation.keyframe >= problem.keyframes.size() || observation.point >= problem.points.size()) {
-      throw InputError("bundle problem: observation #" + std::to_string(k) + " refers to keyframe " +
-                       std::to_string(observation.keyframe) + " of " + std::to_string(problem.keyframes.size()) +
-                       " and point " + std::to_string(observation.point) + " of " +
-                       std::to_string(problem.points.size()));
-    }
-  }
 }
 
 Parameters parameters_of(const BundleProblem& problem) {
@@ -260,8 +273,7 @@ void set_inliers(Summary& summary, std::vector<bool> inlier) {
 // re-evaluated and only inliers go on.
 BundleSummary run_bundle(BundleProblem& problem, const std::vector<std::pair<bool, int>>& passes,
                          const CeresBackendOptions& options) {
-  problem.camera.validate();
-  check_indices(problem);
+  validate_bundle_problem(problem);
   Parameters parameters = parameters_of(problem);
   const std::vector<Residual> residuals = residuals_of(problem);
   std::vector<bool> active = usable_now(problem.camera, parameters, residuals);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <string>
-#include <vector>
 
 #include "maskslam/error.hpp"
 #include "maskslam/segment/guided_filter.hpp"
@@ -14,12 +13,45 @@
 namespace maskslam {
 namespace {
 
-cv::Mat channel_minimum(const std::vector<cv::Mat>& channels) {
-  cv::Mat minimum = channels.front().clone();
-  for (std::size_t c = 1; c < channels.size(); ++c) cv::min(minimum, channels[c], minimum);
+// The per-pixel loops below replace chains of whole-image OpenCV calls: at 320x240 the page faults of their
+// full-size temporaries cost more than the arithmetic (profiled: 9 of the 10 ms of an estimate).
+
+cv::Mat channel_minimum(const cv::Mat& image) {
+  const int channels = image.channels();
+  cv::Mat minimum(image.size(), CV_8UC1);
+  for (int y = 0; y < image.rows; ++y) {
+    const uchar* in = image.ptr<uchar>(y);
+    uchar* out = minimum.ptr<uchar>(y);
+    for (int x = 0; x < image.cols; ++x, in += channels) {
+      uchar value = in[0];
+      for (int c = 1; c < channels; ++c) value = std::min(value, in[c]);
+      out[x] = value;
+    }
+  }
   return minimum;
 }
 
+// t = 1 - omega min_c(P_c / A_c), P the patch minima of the image.
+cv::Mat raw_transmission(const cv::Mat& patch_minima, const cv::Scalar& light, double omega) {
+  const int channels = patch_minima.channels();
+  std::array<float, 3> inverse_light{};
+  // A black atmospheric light would divide by zero; one grey level is already "no haze".
+  for (int c = 0; c < channels; ++c) inverse_light[c] = static_cast<float>(1.0 / std::max(light[c], 1.0));
+  const float weight = static_cast<float>(omega);
+  cv::Mat transmission(patch_minima.size(), CV_32FC1);
+  for (int y = 0; y < patch_minima.rows; ++y) {
+    const uchar* in = patch_minima.ptr<uchar>(y);
+    float* out = transmission.ptr<float>(y);
+    for (int x = 0; x < patch_minima.cols; ++x, in += channels) {
+      float value = in[0] * inverse_light[0];
+      for (int c = 1; c < channels; ++c) value = std::min(value, in[c] * inverse_light[c]);
+      out[x] = 1.0f - weight * value;
+    }
+  }
+  return transmission;
+}
+
+// Per channel, for multi-channel images too.
 cv::Mat patch_minimum(const cv::Mat& values, int patch_size) {
   cv::Mat minimum;
   // erode's default border is the type's maximum, so windows are clipped at the image edge.
@@ -72,27 +104,22 @@ Dehazer::Dehazer(const Options& options) : options_(options) {
   check_fraction(options.omega, "omega", true);
   check_fraction(options.t0, "t0", true);
   check_fraction(options.bright_fraction, "bright_fraction", false);
-  if (options.guided_radius < 1 || !(options.guided_eps > 0.0)) {
+  if (options.guided_radius < 1 || !(options.guided_eps > 0.0) || options.guided_subsample < 1) {
     throw InputError("Dehazer: guided_radius = " + std::to_string(options.guided_radius) +
-                     ", guided_eps = " + std::to_string(options.guided_eps) + ", expected radius >= 1 and eps > 0");
+                     ", guided_eps = " + std::to_string(options.guided_eps) + ", guided_subsample = " +
+                     std::to_string(options.guided_subsample) + ", expected radius >= 1, eps > 0 and subsample >= 1");
   }
 }
 
 Dehazer::Estimate Dehazer::estimate(const cv::Mat& image) const {
   detail::check_segmentation_image(image, "Dehazer", true);
-  std::vector<cv::Mat> channels;
-  cv::split(image, channels);
+  // The patch minimum commutes with the minimum over channels and with dividing a channel by its (positive)
+  // atmospheric light, so one 8-bit erosion of the image serves both dark channels, exactly.
+  const cv::Mat patch_minima = patch_minimum(image, options_.patch_size);
   Estimate result;
-  result.dark_channel = patch_minimum(channel_minimum(channels), options_.patch_size);
+  result.dark_channel = channel_minimum(patch_minima);
   result.atmospheric_light = atmospheric_light(image, result.dark_channel, options_.bright_fraction);
-
-  std::vector<cv::Mat> normalised(channels.size());
-  for (std::size_t c = 0; c < channels.size(); ++c) {
-    // A black atmospheric light would divide by zero; one grey level is already "no haze".
-    const double light = std::max(result.atmospheric_light[static_cast<int>(c)], 1.0);
-    channels[c].convertTo(normalised[c], CV_32F, 1.0 / light);
-  }
-  const cv::Mat raw_transmission = 1.0 - options_.omega * patch_minimum(channel_minimum(normalised), options_.patch_size);
+  const cv::Mat raw = raw_transmission(patch_minima, result.atmospheric_light, options_.omega);
 
   cv::Mat grey;
   if (image.channels() == 3) {
@@ -102,8 +129,10 @@ Dehazer::Estimate Dehazer::estimate(const cv::Mat& image) const {
   }
   cv::Mat guide;
   grey.convertTo(guide, CV_32F, 1.0 / 255.0);
-  result.transmission = guided_filter(guide, raw_transmission, options_.guided_radius, options_.guided_eps);
-  cv::min(cv::max(result.transmission, 0.0), 1.0, result.transmission);
+  result.transmission =
+      guided_filter(guide, raw, options_.guided_radius, options_.guided_eps, options_.guided_subsample);
+  cv::max(result.transmission, 0.0, result.transmission);
+  cv::min(result.transmission, 1.0, result.transmission);
   return result;
 }
 
@@ -115,18 +144,20 @@ cv::Mat Dehazer::recover(const cv::Mat& image, const Estimate& estimate) const {
                      ", expected CV_32FC1 of the image's size " + std::to_string(image.cols) + "x" +
                      std::to_string(image.rows));
   }
-  const cv::Mat bounded = cv::max(estimate.transmission, options_.t0);
-  std::vector<cv::Mat> channels;
-  cv::split(image, channels);
-  for (std::size_t c = 0; c < channels.size(); ++c) {
-    const double light = estimate.atmospheric_light[static_cast<int>(c)];
-    cv::Mat value;
-    channels[c].convertTo(value, CV_32F, 1.0, -light);
-    cv::divide(value, bounded, value);
-    value.convertTo(channels[c], CV_8U, 1.0, light);
+  const int channels = image.channels();
+  std::array<float, 3> light{};
+  for (int c = 0; c < channels; ++c) light[c] = static_cast<float>(estimate.atmospheric_light[c]);
+  const float t0 = static_cast<float>(options_.t0);
+  cv::Mat recovered(image.size(), image.type());
+  for (int y = 0; y < image.rows; ++y) {
+    const uchar* in = image.ptr<uchar>(y);
+    const float* transmission = estimate.transmission.ptr<float>(y);
+    uchar* out = recovered.ptr<uchar>(y);
+    for (int x = 0; x < image.cols; ++x) {
+      const float inverse = 1.0f / std::max(transmission[x], t0);
+      for (int c = 0; c < channels; ++c, ++in, ++out) *out = cv::saturate_cast<uchar>((*in - light[c]) * inverse + light[c]);
+    }
   }
-  cv::Mat recovered;
-  cv::merge(channels, recovered);
   return recovered;
 }
 

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
@@ -31,8 +32,13 @@ enum MaterialId : int {
   kVan = 11,
   kCloth0 = 12,  // three cloth colours follow
   kSkin = 15,
-  kMaterialCount = 16
+  kMovingCar0 = 16,  // five two-tone paints follow
+  kMovingCabin = 21,
+  kWheel = 22,
+  kMaterialCount = 23
 };
+
+const cv::Vec3f kPaints[5] = {{0.2f, 0.2f, 0.8f}, {0.75f, 0.75f, 0.75f}, {0.7f, 0.35f, 0.15f}, {0.15f, 0.15f, 0.15f}, {0.2f, 0.65f, 0.8f}};
 
 cv::Mat to_bgr8(const cv::Mat& bgr_float) {
   cv::Mat out;
@@ -166,10 +172,125 @@ cv::Mat glass_texture(std::mt19937& rng) {
   return to_bgr8(wrap_blur(g, 0.6));
 }
 
+// Plaid with stitched seams and buttons, 1 m per tile; the tint gives the colour.
 cv::Mat cloth_texture(std::mt19937& rng) {
-  const int n = 128;  // 1 m per tile
+  const int n = 128;
   cv::Mat c = gray_noise_texture(n, 8, {0.8f, 0.8f, 0.8f}, 0.15f, rng);
-  for (int y = 0; y < n; y += 16) cv::line(c, {0, y}, {n, y}, cv::Scalar(0.4, 0.4, 0.4), 3);
+  for (int k = 0; k < n; k += 16) {
+    cv::line(c, {0, k}, {n, k}, cv::Scalar::all(0.3), 3);
+    cv::line(c, {k + 8, 0}, {k + 8, n}, cv::Scalar::all(0.45), 2);
+  }
+  for (int y = 6; y < n; y += 32) cv::circle(c, {n / 2, y}, 2, cv::Scalar::all(0.05), cv::FILLED);
+  cv::line(c, {n / 2 - 4, 0}, {n / 2 - 4, n}, cv::Scalar::all(1.0), 1);
+  return to_bgr8(wrap_blur(c, 0.5));
+}
+
+// Paint of a moving car, 4 m per tile in the car's local frame (u along the car or across its ends, v up
+// from the sill; above 0.8 m the rows are the roof and bonnet). Two tones split by a chrome strip, door
+// seams and handles, lamps at the corners and a number plate at the ends: what ORB finds on real traffic.
+cv::Mat moving_car_texture(const cv::Vec3f& paint, int plate_seed, std::mt19937& rng) {
+  const int n = 512;
+  const double texels = n / 4.0;  // per metre
+  const auto px = [&](double metres) { return static_cast<int>(std::lround(metres * texels)); };
+  const cv::Vec3f lower = paint * 0.55f;
+  cv::Mat c = gray_noise_texture(n, 16, {1.0f, 1.0f, 1.0f}, 0.04f, rng);
+  for (int y = 0; y < n; ++y) {
+    const double v = y / texels;
+    const cv::Vec3f tone = v < 0.22 ? cv::Vec3f(0.1f, 0.1f, 0.1f) : v < 0.45 ? lower : paint;
+    for (int x = 0; x < n; ++x) {
+      cv::Vec3f& texel = c.at<cv::Vec3f>(y, x);
+      for (int k = 0; k < 3; ++k) texel[k] *= tone[k];
+    }
+  }
+  cv::rectangle(c, cv::Rect(0, px(0.45), n, px(0.05)), cv::Scalar::all(0.95), cv::FILLED);
+  const cv::Scalar seam(0.08, 0.08, 0.08);
+  for (const double u : {1.8, 2.9, 3.9}) cv::line(c, {px(u), px(0.22)}, {px(u), px(0.8)}, seam, 2);
+  for (const double u : {2.3, 3.4}) cv::rectangle(c, cv::Rect(px(u), px(0.6), px(0.18), px(0.04)), seam, cv::FILLED);
+  for (int x = 0; x < n; x += px(0.15)) cv::line(c, {x, px(0.04)}, {x, px(0.18)}, cv::Scalar::all(0.3), 2);
+  for (const double u : {0.05, 1.45}) {
+    const cv::Rect lamp(px(u), px(0.52), px(0.3), px(0.16));
+    cv::rectangle(c, lamp, cv::Scalar(0.15, 0.15, 0.85), cv::FILLED);
+    cv::rectangle(c, cv::Rect(lamp.x + px(0.18), lamp.y + 2, px(0.1), lamp.height - 4), cv::Scalar(0.3, 0.75, 1.0), cv::FILLED);
+    cv::rectangle(c, lamp, seam, 1);
+  }
+  const cv::Rect plate(px(0.65), px(0.26), px(0.5), px(0.14));
+  cv::rectangle(c, plate, cv::Scalar::all(0.95), cv::FILLED);
+  cv::rectangle(c, plate, seam, 1);
+  char number[16];
+  std::snprintf(number, sizeof number, "M %03d KS", 100 + plate_seed % 900);
+  cv::putText(c, number, plate.tl() + cv::Point(3, plate.height - 4), cv::FONT_HERSHEY_SIMPLEX, 0.42, seam, 1, cv::LINE_AA);
+  for (double u = 0.6; u < 4.0; u += 1.1) cv::line(c, {px(u), px(0.8)}, {px(u), n}, seam, 2);
+  cv::rectangle(c, cv::Rect(px(1.4), px(1.05), px(1.0), px(0.55)), cv::Scalar::all(0.12), cv::FILLED);
+  return to_bgr8(wrap_blur(c, 0.6));
+}
+
+// Windows of a moving car, 2 m per tile: tinted glass between pillars, headrests behind it, sky reflections.
+cv::Mat moving_glass_texture(std::mt19937& rng) {
+  const int n = 256;
+  const double texels = n / 2.0;
+  cv::Mat g = gray_noise_texture(n, 8, {0.22f, 0.2f, 0.18f}, 0.25f, rng);
+  for (int k = 0; k < 3; ++k) {
+    const int x = static_cast<int>((0.1 + 0.65 * k) * texels);
+    cv::rectangle(g, cv::Rect(x, 0, 10, n), cv::Scalar::all(0.12), cv::FILLED);
+    cv::ellipse(g, cv::Point(x + 45, static_cast<int>(0.3 * texels)), cv::Size(12, 16), 0, 0, 360, cv::Scalar::all(0.06), cv::FILLED, cv::LINE_AA);
+    cv::line(g, {x + 20, n}, {x + 70, 0}, cv::Scalar(0.75, 0.7, 0.65), 4, cv::LINE_AA);
+  }
+  cv::rectangle(g, cv::Rect(0, 0, n, 5), cv::Scalar::all(0.85), cv::FILLED);
+  return to_bgr8(wrap_blur(g, 0.6));
+}
+
+// Tyre and rim, 0.8 m per tile, centred on the tile corner where a wheel cap's texture origin lies.
+cv::Mat wheel_texture() {
+  const int n = 128;
+  const double texels = n / 0.8;
+  cv::Mat w(n, n, CV_32FC3, cv::Scalar::all(0.08));
+  const cv::Rect bounds(-n / 2, -n / 2, n, n);
+  draw_wrapped(w, bounds, [&](cv::Point offset) {
+    const cv::Point hub = offset;
+    cv::circle(w, hub, static_cast<int>(0.22 * texels), cv::Scalar::all(0.75), cv::FILLED, cv::LINE_AA);
+    for (int spoke = 0; spoke < 5; ++spoke) {
+      const double a = 2 * kPi * spoke / 5;
+      const cv::Point hole = hub + cv::Point(static_cast<int>(0.13 * texels * std::cos(a)), static_cast<int>(0.13 * texels * std::sin(a)));
+      cv::circle(w, hole, static_cast<int>(0.05 * texels), cv::Scalar::all(0.1), cv::FILLED, cv::LINE_AA);
+    }
+    cv::circle(w, hub, static_cast<int>(0.04 * texels), cv::Scalar::all(0.3), cv::FILLED, cv::LINE_AA);
+  });
+  for (int y = 0; y < n; y += 8) cv::line(w, {0, y}, {n, y}, cv::Scalar::all(0.18), 2);
+  return to_bgr8(wrap_blur(w, 0.5));
+}
+
+// The van's rear doors in u, v in [0, 2] m (windows, split line, handles, plate, lamps, bumper and a
+// sticker), its sides beyond u = 2 m lettered with the firm's name; 8 m per tile.
+cv::Mat van_texture(std::mt19937& rng) {
+  const int n = 1024;
+  const double texels = n / 8.0;
+  const auto px = [&](double metres) { return static_cast<int>(std::lround(metres * texels)); };
+  const auto box = [&](double u0, double v0, double u1, double v1) { return cv::Rect(px(u0), px(v0), px(u1 - u0), px(v1 - v0)); };
+  cv::Mat c = gray_noise_texture(n, 32, {0.88f, 0.88f, 0.86f}, 0.05f, rng);
+  const cv::Scalar dark(0.08, 0.08, 0.08);
+  cv::rectangle(c, box(0, 0, 8, 0.25), dark, cv::FILLED);
+  for (double u = 0.1; u < 8; u += 0.2) cv::rectangle(c, box(u, 0.05, u + 0.08, 0.2), cv::Scalar::all(0.35), cv::FILLED);
+  cv::line(c, {px(1.0), px(0.25)}, {px(1.0), px(1.95)}, dark, 3);
+  for (const double u : {0.15, 1.1}) {
+    cv::rectangle(c, box(u, 1.25, u + 0.75, 1.8), cv::Scalar(0.2, 0.18, 0.16), cv::FILLED);
+    cv::line(c, {px(u + 0.1), px(1.78)}, {px(u + 0.5), px(1.27)}, cv::Scalar(0.7, 0.68, 0.65), 4, cv::LINE_AA);
+  }
+  for (const double u : {0.88, 1.05}) cv::rectangle(c, box(u, 0.88, u + 0.07, 0.95), dark, cv::FILLED);
+  for (const double u : {0.02, 1.83}) {
+    cv::rectangle(c, box(u, 0.4, u + 0.15, 1.1), cv::Scalar(0.12, 0.12, 0.8), cv::FILLED);
+    cv::rectangle(c, box(u + 0.03, 0.75, u + 0.12, 0.9), cv::Scalar(0.3, 0.75, 1.0), cv::FILLED);
+  }
+  const cv::Rect plate = box(0.75, 0.3, 1.25, 0.42);
+  cv::rectangle(c, plate, cv::Scalar(0.35, 0.85, 0.95), cv::FILLED);
+  cv::putText(c, "B 4072 VK", plate.tl() + cv::Point(4, plate.height - 3), cv::FONT_HERSHEY_SIMPLEX, 0.45, dark, 1, cv::LINE_AA);
+  cv::putText(c, "HOW IS MY DRIVING?", cv::Point(px(0.2), px(0.62)), cv::FONT_HERSHEY_SIMPLEX, 0.5, dark, 1, cv::LINE_AA);
+  cv::putText(c, "0800 31 77 52", cv::Point(px(1.1), px(0.75)), cv::FONT_HERSHEY_SIMPLEX, 0.45, dark, 1, cv::LINE_AA);
+  cv::rectangle(c, box(2.2, 0.3, 7.8, 0.4), cv::Scalar(0.7, 0.3, 0.1), cv::FILLED);
+  cv::putText(c, "NORDFRACHT", cv::Point(px(2.4), px(1.0)), cv::FONT_HERSHEY_DUPLEX, 2.4, cv::Scalar(0.6, 0.25, 0.05), 5, cv::LINE_AA);
+  cv::putText(c, "express 24h  logistics", cv::Point(px(2.5), px(1.5)), cv::FONT_HERSHEY_SIMPLEX, 1.0, dark, 2, cv::LINE_AA);
+  for (double u = 2.0; u < 8; u += 1.5) cv::line(c, {px(u), px(0.25)}, {px(u), px(2.0)}, dark, 2);
+  // Rows above 2 m are the roof: ribs and vents.
+  for (double u = 0.3; u < 8; u += 0.4) cv::rectangle(c, box(u, 2.1, u + 0.1, 7.9), cv::Scalar::all(0.6), cv::FILLED);
   return to_bgr8(wrap_blur(c, 0.6));
 }
 
@@ -204,7 +325,10 @@ Eigen::Matrix3d upright_frame(const Eigen::Vector3d& heading) {
   return R;
 }
 
+// Parked cars are plain boxes (part of the static world the SLAM tests know); moving ones get detailed
+// paint and glass, and wheels with rims.
 void add_car(const CarPose& pose, int instance, int paint, std::vector<Solid>& solids) {
+  const bool moving = instance != kStaticInstance;
   const Eigen::Matrix3d R_local = upright_frame(pose.heading);
   Solid body;
   body.shape = Shape::Box;
@@ -212,13 +336,26 @@ void add_car(const CarPose& pose, int instance, int paint, std::vector<Solid>& s
   body.center = pose.position + Eigen::Vector3d(0, 0, 0.75);
   body.half = Eigen::Vector3d(2.15, 0.9, 0.4);
   body.instance = instance;
-  body.material = kCarBody0 + paint;
+  body.material = (moving ? kMovingCar0 : kCarBody0) + paint;
   solids.push_back(body);
   Solid cabin = body;
   cabin.center = pose.position + Eigen::Vector3d(0, 0, 1.42) - 0.2 * pose.heading;
   cabin.half = Eigen::Vector3d(1.2, 0.8, 0.27);
-  cabin.material = kCabin;
+  cabin.material = moving ? kMovingCabin : kCabin;
   solids.push_back(cabin);
+  if (!moving) return;
+  for (const double along : {-1.35, 1.35}) {
+    for (const double side : {-1.0, 1.0}) {
+      Solid wheel;
+      wheel.shape = Shape::Cylinder;
+      wheel.R_world_local = R_local * axis_rotation(Eigen::Vector3d::UnitX(), 0.5 * kPi);
+      wheel.center = pose.position + R_local * Eigen::Vector3d(along, side * 0.82, 0.33);
+      wheel.half = Eigen::Vector3d(0.33, 0.33, 0.1);
+      wheel.instance = instance;
+      wheel.material = kWheel;
+      solids.push_back(wheel);
+    }
+  }
 }
 
 class DrivingModel;
@@ -258,25 +395,34 @@ class DrivingModel : public SceneModel {
     car_ = MipTexture(car_texture(rng), 4.0 / 256);
     glass_ = MipTexture(glass_texture(rng), 2.0 / 128);
     cloth_ = MipTexture(cloth_texture(rng), 1.0 / 128);
+    for (int paint = 0; paint < 5; ++paint) {
+      moving_cars_[static_cast<std::size_t>(paint)] =
+          MipTexture(moving_car_texture(kPaints[paint], static_cast<int>(options.seed) * 7 + 131 * paint, rng), 4.0 / 512);
+    }
+    moving_glass_ = MipTexture(moving_glass_texture(rng), 2.0 / 256);
+    wheel_ = MipTexture(wheel_texture(), 0.8 / 128);
+    van_ = MipTexture(van_texture(rng), 8.0 / 1024);
     materials_.resize(kMaterialCount);
     materials_[kGround] = {&asphalt_, {1, 1, 1}, 0, 1};
     static const cv::Vec3f kFacadeTints[3] = {{1.0f, 1.0f, 1.0f}, {0.95f, 1.0f, 1.05f}, {1.0f, 0.95f, 0.9f}};
     for (int style = 0; style < 3; ++style) materials_[kFacade0 + style] = {&facades_[static_cast<std::size_t>(style)], kFacadeTints[style], 0, 1};
     materials_[kPole] = {&glass_, {1.6f, 1.6f, 1.7f}, 0, 1};
-    static const cv::Vec3f kPaints[5] = {{0.2f, 0.2f, 0.8f}, {0.75f, 0.75f, 0.75f}, {0.7f, 0.35f, 0.15f}, {0.15f, 0.15f, 0.15f}, {0.2f, 0.65f, 0.8f}};
     for (int paint = 0; paint < 5; ++paint) materials_[kCarBody0 + paint] = {&car_, kPaints[paint], 0, 1};
     materials_[kCabin] = {&glass_, {1, 1, 1}, 0, 1};
-    materials_[kVan] = {&car_, {0.9f, 0.9f, 0.88f}, 0, 1};
+    materials_[kVan] = {&van_, {1, 1, 1}, 0, 1};
     static const cv::Vec3f kCloths[3] = {{0.6f, 0.3f, 0.2f}, {0.2f, 0.25f, 0.6f}, {0.3f, 0.55f, 0.35f}};
     for (int cloth = 0; cloth < 3; ++cloth) materials_[kCloth0 + cloth] = {&cloth_, kCloths[cloth], 0, 1};
     materials_[kSkin] = {&cloth_, {0.55f, 0.65f, 0.85f}, 0, 1};
+    for (int paint = 0; paint < 5; ++paint) materials_[kMovingCar0 + paint] = {&moving_cars_[static_cast<std::size_t>(paint)], {1, 1, 1}, 0, 1};
+    materials_[kMovingCabin] = {&moving_glass_, {1, 1, 1}, 0, 1};
+    materials_[kWheel] = {&wheel_, {1, 1, 1}, 0, 1};
     moving_count_ = options.object_count == 0 ? 6 : options.object_count;
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     for (int k = 0; k < moving_count_; ++k) phases_.push_back(uniform(rng));
   }
 
-  SE3d T_world_camera(int frame) const override {
-    const double t = time(frame);
+  SE3d T_world_camera_at(double object_time) const override {
+    const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d ground = route_.position(s);
     const Eigen::Vector3d ahead = route_.position(s + 5.0) - ground;
@@ -286,7 +432,7 @@ class DrivingModel : public SceneModel {
     return SE3d(R, position);
   }
 
-  std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const override {
+  std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const override {
     auto scene = std::make_unique<DrivingScene>(*this);
     const Eigen::Vector3d eye = T_world_camera.translation();
     const int i0 = static_cast<int>(std::floor((eye.x() - kCellRange) / kBlock));
@@ -296,7 +442,7 @@ class DrivingModel : public SceneModel {
     for (int i = i0; i <= i1; ++i) {
       for (int j = j0; j <= j1; ++j) add_cell(i, j, scene->solids);
     }
-    if (options().moving_objects) add_traffic(frame, reach, scene->solids);
+    if (options().moving_objects) add_traffic(t, reach, scene->solids);
     return scene;
   }
 
@@ -399,10 +545,9 @@ class DrivingModel : public SceneModel {
 
   // Object 1 is the van ahead in the camera's lane, `reach` bringing it from 45 m to 3 m. Then in turn:
   // oncoming cars, pedestrians on the sidewalks, cars crossing ahead on the cross streets.
-  void add_traffic(int frame, double reach, std::vector<Solid>& solids) const {
-    const double t = time(frame);
+  void add_traffic(double t, double reach, std::vector<Solid>& solids) const {
     const double v = options().object_speed;
-    const double s_camera = start_s_ + speed_ * t;
+    const double s_camera = start_s_ + speed_ * camera_time(t);
     const double scale = options().object_size;
     {
       const double gap = 45.0 - 42.0 * reach;
@@ -421,14 +566,14 @@ class DrivingModel : public SceneModel {
       const int id = k + 1;
       switch (k % 3) {
         case 1: {  // oncoming, 10 m/s, from 90 m ahead to 10 m behind
-          const double ahead = 90.0 - std::fmod(100.0 * phase + (speed_ + 10.0 * v) * t, 100.0);
+          const double ahead = 90.0 - std::fmod(100.0 * phase + speed_ * camera_time(t) + 10.0 * v * t, 100.0);
           CarPose pose = on_route(s_camera + ahead, -2 * kLaneOffset);
           pose.heading = -pose.heading;
           add_car(pose, id, k % 5, solids);
           break;
         }
         case 2: {  // pedestrian walking against the traffic on the right sidewalk, 1.4 m/s
-          const double ahead = 60.0 - std::fmod(65.0 * phase + (speed_ + 1.4 * v) * t, 65.0);
+          const double ahead = 60.0 - std::fmod(65.0 * phase + speed_ * camera_time(t) + 1.4 * v * t, 65.0);
           CarPose pose = on_route(s_camera + ahead, kRoadHalfWidth + 0.5 * kSidewalkWidth - kLaneOffset);
           pose.heading = -pose.heading;
           add_pedestrian(pose, t * v + 10 * phase, id, k % 3, solids);
@@ -487,7 +632,8 @@ class DrivingModel : public SceneModel {
   double start_s_ = 0.0;
   double speed_ = kCameraSpeed;
   std::array<MipTexture, 3> facades_;
-  MipTexture asphalt_, paving_, lawn_, car_, glass_, cloth_;
+  MipTexture asphalt_, paving_, lawn_, car_, glass_, cloth_, moving_glass_, wheel_, van_;
+  std::array<MipTexture, 5> moving_cars_;
   std::vector<Material> materials_;
   int moving_count_ = 6;
   std::vector<double> phases_;

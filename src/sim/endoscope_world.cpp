@@ -2,6 +2,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <opencv2/imgproc.hpp>
 
 #include "render_core.hpp"
@@ -19,6 +20,7 @@ constexpr double kTissueTile = 0.126;        // metres covered by one tissue tex
 constexpr int kTissueSize = 2048;
 constexpr double kLightReference = 0.04;     // distance at which the lamp gives unit irradiance
 constexpr int kMaxInstruments = 3;
+constexpr double kSweep = 0.012;            // amplitude of an instrument aim point, metres at 45 mm
 constexpr int kTissueMaterial = 0;
 constexpr int kShaftMaterial = 1;
 constexpr int kJawMaterial = 2;
@@ -111,21 +113,51 @@ cv::Mat tissue_texture(std::mt19937& rng) {
   return out;
 }
 
-// Brushed steel with dark graduation rings every 2.5 mm: instruments carry features of their own, the
-// kind a SLAM system without a mask would track.
-cv::Mat metal_texture(std::mt19937& rng) {
+// Brushed steel, 10 mm per tile (u around the shaft, v along it): dark graduation rings every 2.5 mm,
+// printed depth numbers and ticks between them, and slotted screw heads, so that an instrument offers
+// corners as densely as the tissue does, the way laparoscopic shafts with their markings do.
+cv::Mat shaft_texture(std::mt19937& rng) {
   const int n = 256;
   const cv::Mat streaks = tileable_noise(n, 128, rng);
   cv::Mat brushed;
   cv::resize(streaks(cv::Rect(0, 0, n, 2)), brushed, cv::Size(n, n), 0, 0, cv::INTER_NEAREST);
   cv::Mat out(n, n, CV_8UC3);
   for (int y = 0; y < n; ++y) {
-    const bool ring = (y % 64) < 10;
+    for (int x = 0; x < n; ++x) out.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<uchar>((0.72f + 0.25f * brushed.at<float>(y, x)) * 255));
+  }
+  const cv::Scalar ink(25, 25, 25);
+  std::uniform_int_distribution<int> digit(0, 9);
+  for (int ring = 0; ring < 4; ++ring) {
+    const int y0 = ring * 64;
+    cv::rectangle(out, cv::Rect(0, y0, n, 7), ink, cv::FILLED);
+    for (int x = 0; x < n; x += 32) cv::rectangle(out, cv::Rect(x + 4, y0 + 7, 4, 14), ink, cv::FILLED);
+    for (int column = 0; column < 4; ++column) {
+      const std::string label{static_cast<char>('0' + digit(rng)), static_cast<char>('0' + digit(rng))};
+      cv::putText(out, label, cv::Point(column * 64 + 14, y0 + 46), cv::FONT_HERSHEY_SIMPLEX, 0.75, ink, 2, cv::LINE_AA);
+    }
+    const cv::Point screw(ring % 2 == 0 ? 50 : 178, y0 + 54);
+    cv::circle(out, screw, 7, cv::Scalar(90, 90, 95), cv::FILLED, cv::LINE_AA);
+    cv::circle(out, screw, 7, ink, 1, cv::LINE_AA);
+    cv::line(out, screw - cv::Point(5, 2), screw + cv::Point(5, 2), ink, 2, cv::LINE_AA);
+  }
+  return out;
+}
+
+// Jaw steel, 5 mm per tile: serrations across the jaw (v along it) every 0.3 mm, broken by a fenestration
+// slot and grip dots.
+cv::Mat jaw_texture(std::mt19937& rng) {
+  const int n = 256;
+  const cv::Mat tone = tileable_noise(n, 16, rng);
+  cv::Mat out(n, n, CV_8UC3);
+  for (int y = 0; y < n; ++y) {
+    const bool ridge = (y % 16) < 6;
     for (int x = 0; x < n; ++x) {
-      const float v = ring ? 0.12f : 0.75f + 0.25f * brushed.at<float>(y, x);
+      const float v = (ridge ? 0.15f : 0.85f) * (0.85f + 0.3f * tone.at<float>(y, x));
       out.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<uchar>(v * 255));
     }
   }
+  cv::rectangle(out, cv::Rect(96, 40, 64, 120), cv::Scalar::all(20), cv::FILLED);
+  for (int k = 0; k < 6; ++k) cv::circle(out, cv::Point(40 + 36 * k, 210), 9, cv::Scalar::all(235), cv::FILLED, cv::LINE_AA);
   return out;
 }
 
@@ -185,18 +217,21 @@ class EndoscopeModel : public SceneModel {
       spheres_.push_back(sphere);
     }
     tissue_ = MipTexture(tissue_texture(rng), kTissueTile / kTissueSize);
-    metal_ = MipTexture(metal_texture(rng), 0.01 / 256);
+    shaft_ = MipTexture(shaft_texture(rng), 0.01 / 256);
+    // A generator of its own, so that the instrument phases drawn below keep their values per seed.
+    std::mt19937 jaw_rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 17));
+    jaw_ = MipTexture(jaw_texture(jaw_rng), 0.005 / 256);
     materials_ = {{&tissue_, {1.0f, 1.0f, 1.0f}, 0.35f, 60.0f},
-                  {&metal_, {0.62f, 0.63f, 0.66f}, 0.9f, 30.0f},
-                  {&metal_, {0.30f, 0.30f, 0.32f}, 0.6f, 20.0f}};
+                  {&shaft_, {0.62f, 0.63f, 0.66f}, 0.9f, 30.0f},
+                  {&jaw_, {0.45f, 0.45f, 0.48f}, 0.8f, 20.0f}};
     instrument_count_ = std::clamp(options.object_count == 0 ? 2 : options.object_count, 1, kMaxInstruments);
     for (int i = 0; i < kMaxInstruments; ++i) {
       phases_[static_cast<std::size_t>(i)] = {2 * kPi * uniform(rng), 2 * kPi * uniform(rng), 2 * kPi * uniform(rng)};
     }
   }
 
-  SE3d T_world_camera(int frame) const override {
-    const double t = time(frame);
+  SE3d T_world_camera_at(double object_time) const override {
+    const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d tangent = centreline_.tangent(s);
     const Eigen::Vector3d normal = tangent.cross(Eigen::Vector3d::UnitZ()).normalized();
@@ -212,8 +247,8 @@ class EndoscopeModel : public SceneModel {
     return SE3d(R, position);
   }
 
-  std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const override {
-    const double s_camera = start_s_ + speed_ * time(frame);
+  std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const override {
+    const double s_camera = start_s_ + speed_ * camera_time(t);
     std::vector<int> visible;
     for (std::size_t k = 0; k < spheres_.size(); ++k) {
       double ds = spheres_[k].s - s_camera;
@@ -221,7 +256,7 @@ class EndoscopeModel : public SceneModel {
       if (std::abs(ds) < kViewRange) visible.push_back(static_cast<int>(k));
     }
     auto scene = std::make_unique<EndoscopeScene>(*this, std::move(visible));
-    if (options().moving_objects) add_instruments(frame, T_world_camera, reach, scene->solids);
+    if (options().moving_objects) add_instruments(t, T_world_camera, reach, scene->solids);
     return scene;
   }
 
@@ -232,19 +267,22 @@ class EndoscopeModel : public SceneModel {
   // Instruments leave working channels beside the lens, aim at a wandering point ahead and open their jaws.
   // The first half of `reach` is the insertion depth, the second half swaps in thicker instruments (3 to
   // 5.4 mm radius at object_size 1), as close laparoscopic tools look.
-  void add_instruments(int frame, const SE3d& T_world_camera, double reach, std::vector<Solid>& solids) const {
+  void add_instruments(double time, const SE3d& T_world_camera, double reach, std::vector<Solid>& solids) const {
     if (reach <= 0.0) return;
     const double insertion = 0.005 + 0.08 * std::min(1.0, 2.0 * reach);
-    const double t = time(frame) * options().object_speed;
+    const double t = time * options().object_speed;
     const double radius = 0.003 * options().object_size * (1.0 + 1.6 * std::max(0.0, reach - 0.5));
+    // Ports wide of the lens and behind it, so that a short instrument stays out of view and a long one
+    // enters from the image border; the aims stay inside the lumen (radius about 20 mm).
     static const Eigen::Vector3d kChannels[kMaxInstruments] = {
-        {0.008, 0.006, -0.005}, {-0.008, 0.006, -0.005}, {0.008, -0.006, -0.005}};
-    static const Eigen::Vector2d kAims[kMaxInstruments] = {{0.006, 0.004}, {-0.006, 0.004}, {0.004, -0.005}};
+        {0.012, 0.008, -0.01}, {-0.012, 0.008, -0.01}, {0.012, -0.008, -0.01}};
+    static const Eigen::Vector2d kAims[kMaxInstruments] = {{0.003, 0.003}, {-0.003, 0.003}, {0.003, -0.004}};
     const Eigen::Matrix3d R_wc = T_world_camera.rotation();
     for (int i = 0; i < instrument_count_; ++i) {
       const auto& phase = phases_[static_cast<std::size_t>(i)];
-      const Eigen::Vector3d aim(kAims[i].x() + 0.006 * std::sin(2 * kPi * 0.23 * t + phase[0]),
-                                kAims[i].y() + 0.006 * std::sin(2 * kPi * 0.17 * t + phase[1]), 0.045);
+      // The tip sweeps some 30 degrees across the view and back in about eight seconds.
+      const Eigen::Vector3d aim(kAims[i].x() + kSweep * std::sin(2 * kPi * 0.12 * t + phase[0]),
+                                kAims[i].y() + 0.5 * kSweep * std::sin(2 * kPi * 0.08 * t + phase[1]), 0.045);
       const Eigen::Vector3d axis_camera = (aim - kChannels[i]).normalized();
       const Eigen::Vector3d base_world = T_world_camera * kChannels[i];
       const Eigen::Vector3d axis_world = R_wc * axis_camera;
@@ -280,7 +318,8 @@ class EndoscopeModel : public SceneModel {
   double speed_ = kCameraSpeed;
   std::vector<LumenSphere> spheres_;
   MipTexture tissue_;
-  MipTexture metal_;
+  MipTexture shaft_;
+  MipTexture jaw_;
   std::vector<Material> materials_;
   int instrument_count_ = 2;
   std::array<std::array<double, 3>, kMaxInstruments> phases_{};
@@ -327,7 +366,7 @@ void EndoscopeScene::trace_environment(const Eigen::Vector3d& origin, const Eige
   hit.t = end;
   hit.instance = kStaticInstance;
   hit.normal = -radial;
-  const double around = std::atan2(radial.dot(sphere.binormal), radial.dot(sphere.normal));
+  const double around = fast_atan2(radial.dot(sphere.binormal), radial.dot(sphere.normal));
   hit.uv = Eigen::Vector2d(around * kTissueTile / (2 * kPi), sphere.s + sphere.radius * radial.dot(sphere.tangent));
   hit.material = kTissueMaterial;
 }

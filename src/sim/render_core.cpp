@@ -39,6 +39,13 @@ cv::Vec3f bilinear(const cv::Mat& level, double x, double y) {
   return out;
 }
 
+// log2 to within 0.005: the exponent, plus a quadratic in the mantissa. Enough to pick and blend mip levels.
+double approximate_log2(double x) {
+  int exponent = 0;
+  const double m = 2.0 * std::frexp(x, &exponent) - 1.0;  // mantissa - 1, in [0, 1)
+  return exponent - 1 + m * (1.3465 - 0.3465 * m);
+}
+
 }  // namespace
 
 bool moving_instance(int instance) { return instance > 0; }
@@ -55,7 +62,7 @@ MipTexture::MipTexture(const cv::Mat& bgr, double metres_per_texel) : texels_per
 }
 
 cv::Vec3f MipTexture::sample(double u, double v, double footprint) const {
-  const double level = std::clamp(std::log2(std::max(footprint * texels_per_metre_, 1e-6)), 0.0,
+  const double level = std::clamp(approximate_log2(std::max(footprint * texels_per_metre_, 1e-6)), 0.0,
                                   static_cast<double>(levels_.size() - 1));
   const int l0 = static_cast<int>(level);
   const auto blend = static_cast<float>(level - l0);
@@ -151,7 +158,7 @@ void intersect_solid(const Solid& solid, const Eigen::Vector3d& origin, const Ei
       if (t <= kHitEpsilon) return;
       const Eigen::Vector3d p = o + t * d;
       n_local = p.cwiseQuotient(h.cwiseProduct(h)).normalized();
-      uv = Eigen::Vector2d(std::atan2(p.z(), p.y()) * 0.5 * (h.y() + h.z()), p.x());
+      uv = Eigen::Vector2d(fast_atan2(p.z(), p.y()) * 0.5 * (h.y() + h.z()), p.x());
       break;
     }
     case Shape::Cylinder: {
@@ -167,7 +174,7 @@ void intersect_solid(const Solid& solid, const Eigen::Vector3d& origin, const Ei
             t = ts;
             const Eigen::Vector3d p = o + t * d;
             n_local = Eigen::Vector3d(p.x() / r, p.y() / r, 0.0);
-            uv = Eigen::Vector2d(std::atan2(p.y(), p.x()) * r, p.z() + h.z());
+            uv = Eigen::Vector2d(fast_atan2(p.y(), p.x()) * r, p.z() + h.z());
           }
         }
       }
@@ -203,6 +210,7 @@ struct Sample {
   cv::Vec3f colour;
   float depth = 0.0f;
   int instance = kNoSurfaceInstance;
+  double environment = 0.0;  // ray distance to the environment, 0 if it was not hit
 };
 
 // Solids listed per 16x16 tile (compressed rows), so a ray tests only what can project onto its pixel.
@@ -308,13 +316,24 @@ class Tracer {
         inv_half_diagonal_sq_(4.0 / (static_cast<double>(camera.width) * camera.width +
                                      static_cast<double>(camera.height) * camera.height)) {}
 
-  // The pixel (px, py) decides the solids tested; (x, y) is the sample position.
-  Sample trace(int px, int py, double x, double y) const {
+  // The pixel (px, py) decides the solids tested; (x, y) is the sample position; `hint` is a nearby ray's
+  // environment distance (0: none).
+  Sample trace(int px, int py, double x, double y, double hint) const {
     const Eigen::Vector3d ray_camera((x - camera_.cx) / camera_.fx, (y - camera_.cy) / camera_.fy, 1.0);
     const double inv_norm = 1.0 / ray_camera.norm();
     const Eigen::Vector3d direction = R_world_camera_ * (ray_camera * inv_norm);
     SurfaceHit hit;
-    scene_.trace_environment(origin_, direction, hit);
+    if (settings_.environment != nullptr) {
+      const double cached = settings_.environment->at<double>(py, px);
+      if (cached > 0) {
+        hit.t = cached;
+        hit.instance = kStaticInstance;
+      }
+    } else {
+      hit.hint = hint;
+      scene_.trace_environment(origin_, direction, hit);
+    }
+    const double environment = std::isfinite(hit.t) ? hit.t : 0.0;
     const auto [begin, end] = bins_.at(px, py);
     for (const int* i = begin; i != end && bins_.near(*i) < hit.t; ++i) {
       intersect_solid(scene_.solids[static_cast<std::size_t>(*i)], origin_, direction, hit);
@@ -332,6 +351,7 @@ class Tracer {
     }
     sample.instance = hit.instance;
     sample.depth = hit.instance >= kStaticInstance ? static_cast<float>(hit.t * inv_norm) : 0.0f;
+    sample.environment = environment;
     return sample;
   }
 
@@ -362,24 +382,35 @@ bool needs_supersampling(const RenderBuffers& primary, int x, int y) {
 RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
                            const RenderSettings& settings) {
   const Tracer tracer(scene, camera, T_world_camera, settings);
+  CV_Assert(settings.environment == nullptr || (!settings.antialias && !settings.shade &&
+                                                settings.environment->size() == cv::Size(camera.width, camera.height)));
   RenderBuffers primary{cv::Mat(camera.height, camera.width, CV_32FC3, cv::Scalar::all(0)),
-                        cv::Mat(camera.height, camera.width, CV_32FC1), cv::Mat(camera.height, camera.width, CV_32SC1)};
+                        cv::Mat(camera.height, camera.width, CV_32FC1), cv::Mat(camera.height, camera.width, CV_32SC1),
+                        cv::Mat(camera.height, camera.width, CV_64FC1)};
+  // Each row is traced left to right by one thread, so the hint a pixel gets from its left neighbour, and
+  // with it the output, does not depend on the thread count.
+  cv::Mat& environment = primary.environment;
   cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       auto* colour = primary.image.ptr<cv::Vec3f>(y);
       auto* depth = primary.depth.ptr<float>(y);
       auto* ids = primary.instances.ptr<int>(y);
+      auto* reached = environment.ptr<double>(y);
+      double hint = 0.0;
       for (int x = 0; x < camera.width; ++x) {
-        const Sample s = tracer.trace(x, y, x, y);
+        const Sample s = tracer.trace(x, y, x, y, hint);
         colour[x] = s.colour;
         depth[x] = s.depth;
         ids[x] = s.instance;
+        reached[x] = hint = s.environment;
       }
     }
   });
   if (!settings.antialias) return primary;
 
-  RenderBuffers out{primary.image.clone(), primary.depth.clone(), primary.instances.clone()};
+  // Supersampling reads the neighbours' first-pass ids and depths, so those are copied; each pixel's colour
+  // is only read by itself and is updated in place.
+  RenderBuffers out{primary.image, primary.depth.clone(), primary.instances.clone(), primary.environment};
   cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       for (int x = 0; x < camera.width; ++x) {
@@ -388,7 +419,7 @@ RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera,
         const bool centre_trusted = !settings.untrusted(primary.instances.at<int>(y, x));
         bool adopted = false;
         for (const auto& offset : kSubsamples) {
-          const Sample s = tracer.trace(x, y, x + offset[0], y + offset[1]);
+          const Sample s = tracer.trace(x, y, x + offset[0], y + offset[1], environment.at<double>(y, x));
           sum += s.colour;
           if (centre_trusted && !adopted && settings.untrusted(s.instance)) {
             out.instances.at<int>(y, x) = s.instance;

@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -35,6 +37,23 @@ inline double cell_uniform(std::uint64_t seed, int i, int j, int slot) {
 }
 
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+// atan2 within 2e-8 rad (Abramowitz & Stegun 4.4.49 after reduction to [0, 1]), several times cheaper than
+// std::atan2; texture angles need no more.
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x);
+  const double ay = std::abs(y);
+  const double big = std::max(ax, ay);
+  if (big == 0.0) return 0.0;
+  const double a = std::min(ax, ay) / big;
+  const double s = a * a;
+  double r = a * (1.0 + s * (-0.3333314528 + s * (0.1999355085 + s * (-0.1420889944 + s * (0.1065626393 +
+             s * (-0.0752896400 + s * (0.0429096138 + s * (-0.0161657367 + s * 0.0028662257))))))));
+  constexpr double kHalfPi = 1.57079632679489661923;
+  if (ay > ax) r = kHalfPi - r;
+  if (x < 0) r = 2.0 * kHalfPi - r;
+  return y < 0 ? -r : r;
+}
 
 // A tiling BGR texture with its mip pyramid, addressed in metres. Sampling picks the pyramid level whose
 // texel matches the pixel footprint, so distant surfaces neither alias nor shimmer from frame to frame.
@@ -99,6 +118,8 @@ struct SurfaceHit {
   int material = -1;
   // A world-specific scalar carried from tracing to shading (paint coverage, surface index).
   float extra = 0.0f;
+  // Where a neighbouring ray met the environment (0: unknown); a root finder may start its search there.
+  double hint = 0.0;
 };
 
 // Replaces `hit` when the solid is hit in front of it.
@@ -123,9 +144,10 @@ class FrameScene {
 
 // Instance ids, depth and colour of one frame.
 struct RenderBuffers {
-  cv::Mat image;      // CV_32FC3, grey levels
-  cv::Mat depth;      // CV_32FC1, metres
-  cv::Mat instances;  // CV_32SC1
+  cv::Mat image;        // CV_32FC3, grey levels
+  cv::Mat depth;        // CV_32FC1, metres
+  cv::Mat instances;    // CV_32SC1
+  cv::Mat environment;  // CV_64FC1, ray distance to the environment at the pixel centre, 0 where none
 };
 
 // `untrusted(id)` decides which instances win an edge pixel: if any sample there sees one, the pixel takes
@@ -139,6 +161,9 @@ struct RenderSettings {
   bool vignetting = true;
   bool shade = true;  // false: ids only (the dynamic-fraction controller's low-resolution passes)
   UntrustedPredicate untrusted = moving_instance;
+  // For id passes without antialiasing: the `environment` of an earlier render of the same frame with the
+  // same camera, used instead of tracing the environment again (it does not depend on the moving objects).
+  const cv::Mat* environment = nullptr;
 };
 
 RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
@@ -181,15 +206,20 @@ class SceneModel {
   const WorldOptions& options() const { return options_; }
   const PinholeCamera& camera() const { return camera_; }
 
-  virtual SE3d T_world_camera(int frame) const = 0;
-  // The frame's scene with moving objects at `reach` in [0, 1] (none when options().moving_objects is off).
-  virtual std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const = 0;
+  // Ground-truth pose at time t (seconds; frame i is at i / fps), the camera advancing along its path at
+  // camera_time(t).
+  virtual SE3d T_world_camera_at(double t) const = 0;
+  SE3d T_world_camera(int frame) const { return T_world_camera_at(time(frame)); }
+  // The scene at time t with moving objects at `reach` in [0, 1] (none when options().moving_objects is off).
+  virtual std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const = 0;
   // Ids the mask marks; moving objects by default.
   virtual UntrustedPredicate untrusted() const;
   // Burnt-in overlays after rendering (underwater telemetry); they set their pixels' ids.
   virtual void decorate(int frame, const SE3d& T_world_camera, cv::Mat& image, cv::Mat& instances) const;
 
   double time(int frame) const { return frame / options_.fps; }
+  // How far along its path the camera is at time t, in seconds of nominal pace.
+  double camera_time(double t) const { return t * options_.camera_speed; }
   // On a loop, `hertz` rounded to a whole number of cycles per sequence, so that camera wobbles end where
   // they began; unchanged on an open path.
   double cycle_frequency(double hertz) const;

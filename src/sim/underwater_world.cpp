@@ -25,7 +25,8 @@ constexpr double kLampReference = 3.0;    // distance of unit irradiance
 constexpr double kLampCone = 0.6;         // radians, Gaussian width of the lamp beam
 // Below this share of lamp light reaching the camera the seabed shows no usable structure: it is water.
 constexpr double kVisibleStructure = 0.05;
-constexpr double kRockCell = 4.0;
+constexpr double kRockCell = 2.5;
+constexpr double kFishLane = 8.0;         // fish cross a lane this wide, centred on the camera's heading
 constexpr int kParticleCount = 240;
 constexpr int kCloudCount = 2;
 constexpr int kPuffsPerCloud = 5;
@@ -76,18 +77,36 @@ cv::Mat seabed_texture(std::mt19937& rng) {
   return bgr8;
 }
 
+// Scatters `count` discs over a tileable CV_32F tile, wrapping at its edges: radius min_radius plus up to
+// radius_range, each as dark as `dark` or fully bright at even odds.
+void scatter_spots(cv::Mat& out, std::mt19937& rng, int count, int min_radius, int radius_range, double dark) {
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (int i = 0; i < count; ++i) {
+    const cv::Point c(static_cast<int>(uniform(rng) * out.cols), static_cast<int>(uniform(rng) * out.rows));
+    const int r = min_radius + static_cast<int>(uniform(rng) * radius_range);
+    const double value = uniform(rng) < 0.5 ? dark : 1.0;
+    draw_wrapped(out, cv::Rect(c.x - r, c.y - r, 2 * r + 1, 2 * r + 1),
+                 [&](cv::Point offset) { cv::circle(out, c + offset, r, cv::Scalar(value), cv::FILLED, cv::LINE_AA); });
+  }
+}
+
+// 0.5 m per tile: bold bands along the body, dark and pale spots, a lateral line; the tint gives the colour.
 cv::Mat fish_texture(std::mt19937& rng) {
-  const int n = 128;  // 0.5 m per tile
+  const int n = 128;
   const cv::Mat tone = tileable_fractal(n, 8, 4, rng);
-  cv::Mat out(n, n, CV_8UC3);
+  cv::Mat out(n, n, CV_32F);
   for (int y = 0; y < n; ++y) {
     for (int x = 0; x < n; ++x) {
       const bool stripe = (x / 16) % 2 == 0;
-      const float v = (stripe ? 0.9f : 0.45f) * (0.8f + 0.4f * tone.at<float>(y, x));
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<uchar>(v * 255));
+      out.at<float>(y, x) = (stripe ? 0.9f : 0.4f) * (0.8f + 0.4f * tone.at<float>(y, x));
     }
   }
-  return out;
+  scatter_spots(out, rng, 60, 2, 4, 0.08);
+  cv::line(out, {0, n / 2}, {n, n / 2}, cv::Scalar(0.15), 2);
+  cv::Mat bgr;
+  cv::cvtColor(wrap_blur(out, 0.5), bgr, cv::COLOR_GRAY2BGR);
+  bgr.convertTo(bgr, CV_8UC3, 255.0);
+  return bgr;
 }
 
 cv::Mat mottled_texture(int n, std::mt19937& rng) {
@@ -97,6 +116,18 @@ cv::Mat mottled_texture(int n, std::mt19937& rng) {
     for (int x = 0; x < n; ++x) out.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<uchar>((0.5f + 0.5f * tone.at<float>(y, x)) * 255));
   }
   return out;
+}
+
+// Stirred-up sediment, 1 m per tile: mottled base with clumps of brighter and darker silt.
+cv::Mat dust_texture(std::mt19937& rng) {
+  const int n = 256;
+  cv::Mat out(n, n, CV_32F);
+  tileable_fractal(n, 8, 5, rng).convertTo(out, CV_32F, 0.4, 0.4);
+  scatter_spots(out, rng, 220, 3, 9, 0.15);
+  cv::Mat bgr;
+  cv::cvtColor(wrap_blur(out, 1.0), bgr, cv::COLOR_GRAY2BGR);
+  bgr.convertTo(bgr, CV_8UC3, 255.0);
+  return bgr;
 }
 
 class UnderwaterModel;
@@ -111,6 +142,8 @@ class UnderwaterScene : public FrameScene {
                   double footprint) const override;
 
  private:
+  void set_seabed_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t, SurfaceHit& hit) const;
+
   const UnderwaterModel& model_;
   Eigen::Vector3d beam_axis_;
 };
@@ -125,13 +158,16 @@ class UnderwaterModel : public SceneModel {
     seabed_ = MipTexture(seabed_texture(rng), kSeabedTile / 1024);
     fish_ = MipTexture(fish_texture(rng), 0.5 / 128);
     mottled_ = MipTexture(mottled_texture(256, rng), 1.0 / 256);
+    dust_ = MipTexture(dust_texture(rng), 1.0 / 256);
     materials_.resize(kMaterialCount);
     materials_[kSeabed] = {&seabed_, {1, 1, 1}, 0, 1};
-    materials_[kRock] = {&mottled_, {0.42f, 0.45f, 0.48f}, 0.1f, 8};
-    materials_[kFish0] = {&fish_, {0.55f, 0.75f, 0.95f}, 0.3f, 20};
-    materials_[kFish0 + 1] = {&fish_, {0.75f, 0.75f, 0.7f}, 0.3f, 20};
-    materials_[kFish0 + 2] = {&fish_, {0.35f, 0.6f, 0.8f}, 0.3f, 20};
-    materials_[kDust] = {&mottled_, {0.55f, 0.65f, 0.7f}, 0, 1};
+    // Rocks are crusted with the same pebbles and algae as the seabed, so they are as trackable.
+    materials_[kRock] = {&seabed_, {0.8f, 0.85f, 0.9f}, 0.1f, 8};
+    // Fish swim close to the lamp: darker tints keep their patterns from saturating.
+    materials_[kFish0] = {&fish_, {0.25f, 0.35f, 0.45f}, 0.15f, 20};
+    materials_[kFish0 + 1] = {&fish_, {0.35f, 0.35f, 0.33f}, 0.15f, 20};
+    materials_[kFish0 + 2] = {&fish_, {0.16f, 0.28f, 0.38f}, 0.15f, 20};
+    materials_[kDust] = {&dust_, {0.55f, 0.65f, 0.7f}, 0, 1};
     materials_[kParticle] = {&mottled_, {1.2f, 1.2f, 1.2f}, 0, 1};
     fish_count_ = options.object_count == 0 ? 6 : options.object_count;
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
@@ -158,26 +194,88 @@ class UnderwaterModel : public SceneModel {
     const int y0 = static_cast<int>(static_cast<std::int64_t>(fy) & mask);
     const int x1 = (x0 + 1) & mask;
     const int y1 = (y0 + 1) & mask;
-    const float* r0 = heights_.ptr<float>(y0);
-    const float* r1 = heights_.ptr<float>(y1);
-    const double top = r0[x0] + ax * (r0[x1] - r0[x0]);
-    const double bottom = r1[x0] + ax * (r1[x1] - r1[x0]);
+    const auto* r0 = terrain_.ptr<cv::Vec4f>(y0);
+    const auto* r1 = terrain_.ptr<cv::Vec4f>(y1);
+    const double top = r0[x0][0] + ax * (r0[x1][0] - r0[x0][0]);
+    const double bottom = r1[x0][0] + ax * (r1[x1][0] - r1[x0][0]);
     return top + ay * (bottom - top);
   }
 
+  // Where the ray o + t d meets the bilinear patch of the grid cell under o + t_guess d, if it does within
+  // that cell: along the ray the patch height is quadratic in t, so the crossing is a root of a quadratic.
+  bool crossing_in_cell(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_guess, double& t) const {
+    const double scale = kTerrainCells / kTerrainTile;
+    const double gx = (o.x() + t_guess * d.x()) * scale;
+    const double gy = (o.y() + t_guess * d.y()) * scale;
+    const double fx = std::floor(gx);
+    const double fy = std::floor(gy);
+    const int mask = kTerrainCells - 1;
+    const int x0 = static_cast<int>(static_cast<std::int64_t>(fx) & mask);
+    const int y0 = static_cast<int>(static_cast<std::int64_t>(fy) & mask);
+    const auto* r0 = terrain_.ptr<cv::Vec4f>(y0);
+    const auto* r1 = terrain_.ptr<cv::Vec4f>((y0 + 1) & mask);
+    const double h00 = r0[x0][0], h10 = r0[(x0 + 1) & mask][0], h01 = r1[x0][0], h11 = r1[(x0 + 1) & mask][0];
+    // Cell coordinates u = u0 + t du, v = v0 + t dv.
+    const double du = d.x() * scale;
+    const double dv = d.y() * scale;
+    const double u0 = o.x() * scale - fx;
+    const double v0 = o.y() * scale - fy;
+    const double e = h10 - h00, g = h01 - h00, k = h00 - h10 - h01 + h11;
+    // f(t) = o_z + t d_z - h(u(t), v(t)) = a t^2 + b t + c.
+    const double a = -k * du * dv;
+    const double b = d.z() - (e * du + g * dv + k * (u0 * dv + v0 * du));
+    const double c = o.z() - (h00 + e * u0 + g * v0 + k * u0 * v0);
+    double roots[2];
+    int count = 0;
+    if (std::abs(a) < 1e-12 * std::abs(b)) {
+      roots[count++] = -c / b;
+    } else {
+      const double disc = b * b - 4 * a * c;
+      if (disc < 0) return false;
+      const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+      roots[count++] = q / a;
+      if (q != 0) roots[count++] = c / q;
+    }
+    constexpr double kEdge = 1e-9;
+    for (int i = 0; i < count; ++i) {
+      const double r = roots[i];
+      const double u = u0 + r * du;
+      const double v = v0 + r * dv;
+      if (r > 0 && u >= -kEdge && u <= 1 + kEdge && v >= -kEdge && v <= 1 + kEdge) {
+        t = r;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // Normals at the grid points (central differences), interpolated like the heights.
   Eigen::Vector3d height_normal(double x, double y) const {
-    const double h = 0.5 * kTerrainTile / kTerrainCells;
-    const double dx = (height(x + h, y) - height(x - h, y)) / (2 * h);
-    const double dy = (height(x, y + h) - height(x, y - h)) / (2 * h);
-    return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
+    const double scale = kTerrainCells / kTerrainTile;
+    const double gx = x * scale;
+    const double gy = y * scale;
+    const double fx = std::floor(gx);
+    const double fy = std::floor(gy);
+    const auto ax = static_cast<float>(gx - fx);
+    const auto ay = static_cast<float>(gy - fy);
+    const int mask = kTerrainCells - 1;
+    const int x0 = static_cast<int>(static_cast<std::int64_t>(fx) & mask);
+    const int y0 = static_cast<int>(static_cast<std::int64_t>(fy) & mask);
+    const int x1 = (x0 + 1) & mask;
+    const int y1 = (y0 + 1) & mask;
+    const auto* r0 = terrain_.ptr<cv::Vec4f>(y0);
+    const auto* r1 = terrain_.ptr<cv::Vec4f>(y1);
+    const cv::Vec4f top = r0[x0] + ax * (r0[x1] - r0[x0]);
+    const cv::Vec4f n = top + ay * (r1[x0] + ax * (r1[x1] - r1[x0]) - top);
+    return Eigen::Vector3d(n[1], n[2], n[3]).normalized();
   }
 
   double height_min() const { return height_min_; }
   double height_max() const { return height_max_; }
   const std::vector<Material>& materials() const { return materials_; }
 
-  SE3d T_world_camera(int frame) const override {
-    const double t = time(frame);
+  SE3d T_world_camera_at(double object_time) const override {
+    const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d ground = path_.position(s);
     Eigen::Vector3d ahead = path_.position(s + 1.0) - ground;
@@ -190,10 +288,10 @@ class UnderwaterModel : public SceneModel {
     return SE3d(R, position);
   }
 
-  std::unique_ptr<FrameScene> build_scene(int frame, const SE3d& T_world_camera, double reach) const override {
+  std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const override {
     auto scene = std::make_unique<UnderwaterScene>(*this, T_world_camera.rotation().col(2));
     add_rocks(T_world_camera.translation(), scene->solids);
-    if (options().moving_objects) add_life(frame, T_world_camera, reach, scene->solids);
+    if (options().moving_objects) add_life(t, T_world_camera, reach, scene->solids);
     return scene;
   }
 
@@ -257,6 +355,17 @@ class UnderwaterModel : public SceneModel {
     heights_ = (heights_ - 0.5) * amplitude;
     // The grid-point extremes bound the bilinear surface, so the marcher's bracket is exact.
     cv::minMaxLoc(heights_, &height_min_, &height_max_);
+    terrain_ = cv::Mat(kTerrainCells, kTerrainCells, CV_32FC4);
+    for (int y = 0; y < kTerrainCells; ++y) {
+      for (int x = 0; x < kTerrainCells; ++x) {
+        const auto at = [&](int yy, int xx) { return heights_.at<float>((yy + kTerrainCells) % kTerrainCells, (xx + kTerrainCells) % kTerrainCells); };
+        const double dx = (at(y, x + 1) - at(y, x - 1)) / (2 * cell);
+        const double dy = (at(y + 1, x) - at(y - 1, x)) / (2 * cell);
+        const Eigen::Vector3d n = Eigen::Vector3d(-dx, -dy, 1.0).normalized();
+        terrain_.at<cv::Vec4f>(y, x) =
+            cv::Vec4f(heights_.at<float>(y, x), static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()));
+      }
+    }
   }
 
   // The camera keeps its altitude over a smoothed seabed, so it glides rather than following every bump.
@@ -296,14 +405,15 @@ class UnderwaterModel : public SceneModel {
     const int cj = static_cast<int>(std::floor(eye.y() / kRockCell));
     for (int i = ci - range; i <= ci + range; ++i) {
       for (int j = cj - range; j <= cj + range; ++j) {
-        if (cell_uniform(seed_, i, j, 0) > 0.45) continue;
+        // Boulders up to about a metre high give the seabed relief, and a monocular initialiser parallax.
+        if (cell_uniform(seed_, i, j, 0) > 0.6) continue;
         Solid rock;
         rock.shape = Shape::Ellipsoid;
         const double x = (i + cell_uniform(seed_, i, j, 1)) * kRockCell;
         const double y = (j + cell_uniform(seed_, i, j, 2)) * kRockCell;
-        rock.half = Eigen::Vector3d(0.25 + 0.4 * cell_uniform(seed_, i, j, 3), 0.2 + 0.3 * cell_uniform(seed_, i, j, 4),
-                                    0.15 + 0.25 * cell_uniform(seed_, i, j, 5));
-        rock.center = Eigen::Vector3d(x, y, height(x, y) - 0.3 * rock.half.z());
+        rock.half = Eigen::Vector3d(0.3 + 0.6 * cell_uniform(seed_, i, j, 3), 0.25 + 0.45 * cell_uniform(seed_, i, j, 4),
+                                    0.2 + 0.45 * cell_uniform(seed_, i, j, 5));
+        rock.center = Eigen::Vector3d(x, y, height(x, y) - 0.2 * rock.half.z());
         rock.R_world_local = axis_rotation(Eigen::Vector3d::UnitZ(), 2 * kPi * cell_uniform(seed_, i, j, 6));
         rock.material = kRock;
         solids.push_back(rock);
@@ -313,24 +423,28 @@ class UnderwaterModel : public SceneModel {
 
   // Fish cross the view in front of the camera (reach scales them), dust clouds drift near the seabed
   // ahead, particles fill a box that travels with the camera.
-  void add_life(int frame, const SE3d& T_world_camera, double reach, std::vector<Solid>& solids) const {
-    const double t = time(frame);
+  void add_life(double t, const SE3d& T_world_camera, double reach, std::vector<Solid>& solids) const {
     const double v = options().object_speed;
     const Eigen::Vector3d eye = T_world_camera.translation();
     Eigen::Vector3d forward = T_world_camera.rotation().col(2);
     forward.z() = 0.0;
     forward.normalize();
     const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d view_axis = T_world_camera.rotation().col(2);
     const double size = options().object_size * 8.0 * reach;
     int id = 1;
     for (int k = 0; k < fish_count_; ++k, ++id) {
       const auto& ph = phases_[static_cast<std::size_t>(k)];
-      const double direction = ph[0] < 0.5 ? 1.0 : -1.0;
-      const double across = std::fmod(6.0 * ph[1] + 0.35 * v * t * (0.7 + 0.6 * ph[2]), 6.0) - 3.0;
+      // Two schools cross the lane in opposite directions at one speed, their fish evenly spaced along it,
+      // so that some fish are always in view and each stays in view for seconds.
+      const double direction = k % 2 == 0 ? 1.0 : -1.0;
+      const int school = (fish_count_ + 1 - k % 2) / 2;
+      const double spacing = kFishLane / school;
+      const double across = std::fmod(spacing * (k / 2 + 0.3 * ph[1]) + 0.35 * v * t, kFishLane) - 0.5 * kFishLane;
       const double length = size * (0.28 + 0.2 * ph[3]);
       if (length <= 0.0) continue;
-      Eigen::Vector3d centre = eye + forward * (1.6 + 2.0 * ph[2]) + right * (direction * across) -
-                               Eigen::Vector3d::UnitZ() * (0.9 + 0.5 * ph[3]);
+      // Along the optical axis, so that the schools pass through the middle of the view.
+      Eigen::Vector3d centre = eye + view_axis * (1.2 + 1.0 * ph[2]) + right * (direction * across);
       // Fish swim over rising ground rather than through it.
       centre.z() = std::max(centre.z(), height(centre.x(), centre.y()) + 0.2 * length + 0.15);
       const double wiggle = 0.25 * std::sin(2 * kPi * 1.5 * t * v + 6 * ph[0]);
@@ -388,52 +502,118 @@ class UnderwaterModel : public SceneModel {
 
   std::uint64_t seed_ = 1;
   cv::Mat heights_;
+  // CV_32FC4 per grid point: height and unit normal side by side, so a ray's lookups share cache lines.
+  cv::Mat terrain_;
   double height_min_ = 0.0;
   double height_max_ = 0.0;
   SplinePath path_;
   double start_s_ = 0.0;
   double speed_ = kCameraSpeed;
-  MipTexture seabed_, fish_, mottled_;
+  MipTexture seabed_, fish_, mottled_, dust_;
   std::vector<Material> materials_;
   int fish_count_ = 5;
   std::vector<std::array<double, 4>> phases_;
   std::vector<Particle> particles_;
 };
 
-// Lipschitz ray marching: above the seabed, the ray cannot meet it sooner than (height above ground) / L,
-// L = |d_z| + kMaxSlope |d_xy|; the last two samples then give the crossing by the secant rule.
+// The height above the seabed along a ray, f(t), changes no faster than L = |d_z| + kMaxSlope |d_xy|. A
+// ray descending more steeply than the steepest slope (all rays of the default camera) sees f fall strictly,
+// so the one crossing is bracketed between the planes of the highest and lowest ground and found by the
+// Illinois variant of regula falsi in a dozen evaluations. Shallower rays march: they cannot meet the seabed
+// sooner than f / L, and the last two samples give the crossing by the secant rule.
 void UnderwaterScene::trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                         SurfaceHit& hit) const {
   if (direction.z() >= -1e-6) return;
   const double descent = -direction.z();
-  const double lipschitz = descent + kMaxSlope * std::hypot(direction.x(), direction.y());
+  const double horizontal = std::sqrt(direction.x() * direction.x() + direction.y() * direction.y());
   double t = std::max(0.0, (origin.z() - model_.height_max()) / descent);
   const double t_end = std::min({kMaxRange, hit.t, (origin.z() - model_.height_min()) / descent + 1e-6});
   const auto above = [&](double s) {
     const Eigen::Vector3d p = origin + s * direction;
     return p.z() - model_.height(p.x(), p.y());
   };
-  double f = above(t);
-  double t_prev = t;
-  double f_prev = f;
-  // Safe steps until 2 cm above the seabed, where it is planar enough for the secant rule to finish.
-  constexpr double kNear = 0.02;
-  for (int step = 0; step < 200 && f > kNear; ++step) {
-    t_prev = t;
-    f_prev = f;
-    t += std::max(f / lipschitz, 1e-4);
-    if (t > t_end) return;
-    f = above(t);
-  }
-  if (f > kNear) return;
-  for (int k = 0; k < 5 && std::abs(f) > 1e-7 && f_prev != f; ++k) {
-    const double t_next = t - f * (t - t_prev) / (f - f_prev);
-    t_prev = t;
-    f_prev = f;
-    t = t_next;
-    f = above(t);
+  constexpr double kTolerance = 1e-5;
+  if (descent > kMaxSlope * horizontal) {
+    double lo = t;
+    double hi = t_end;
+    double f_lo = kInfinity;
+    double f_hi = kInfinity;
+    // A neighbouring ray's crossing usually lies in the grid cell of this one: then it is exact in one step.
+    double exact = 0.0;
+    if (hit.hint > lo && hit.hint < hi && model_.crossing_in_cell(origin, direction, hit.hint, exact)) {
+      if (exact > t_end) return;
+      set_seabed_hit(origin, direction, exact, hit);
+      return;
+    }
+    // Failing that, it usually lies within a percent of the neighbour's distance.
+    if (hit.hint > lo && hit.hint < hi) {
+      const double a = std::max(lo, 0.99 * hit.hint);
+      const double b = std::min(hi, 1.01 * hit.hint);
+      const double f_a = above(a);
+      const double f_b = f_a > 0 ? above(b) : kInfinity;
+      if (f_a <= 0) {
+        hi = a;
+        f_hi = f_a;
+      } else if (f_b <= 0) {
+        lo = a;
+        f_lo = f_a;
+        hi = b;
+        f_hi = f_b;
+      } else {
+        lo = b;
+        f_lo = f_b;
+      }
+    }
+    if (f_lo == kInfinity) f_lo = above(lo);
+    if (f_hi == kInfinity) f_hi = above(hi);
+    if (f_hi > 0) return;
+    t = lo;
+    double f = f_lo;
+    int side = 0;
+    for (int k = 0; k < 60 && f_lo > 0 && std::abs(f) > kTolerance && hi - lo > kTolerance; ++k) {
+      t = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+      f = above(t);
+      if (f > 0) {
+        lo = t;
+        f_lo = f;
+        if (side == 1) f_hi *= 0.5;
+        side = 1;
+      } else {
+        hi = t;
+        f_hi = f;
+        if (side == -1) f_lo *= 0.5;
+        side = -1;
+      }
+    }
+  } else {
+    const double lipschitz = descent + kMaxSlope * horizontal;
+    double f = above(t);
+    double t_prev = t;
+    double f_prev = f;
+    // Safe steps until 2 cm above the seabed, where it is planar enough for the secant rule to finish.
+    constexpr double kNear = 0.02;
+    for (int step = 0; step < 200 && f > kNear; ++step) {
+      t_prev = t;
+      f_prev = f;
+      t += std::max(f / lipschitz, 1e-4);
+      if (t > t_end) return;
+      f = above(t);
+    }
+    if (f > kNear) return;
+    for (int k = 0; k < 5 && std::abs(f) > kTolerance && f_prev != f; ++k) {
+      const double t_next = t - f * (t - t_prev) / (f - f_prev);
+      t_prev = t;
+      f_prev = f;
+      t = t_next;
+      f = above(t);
+    }
   }
   if (t >= hit.t || t > t_end) return;
+  set_seabed_hit(origin, direction, t, hit);
+}
+
+void UnderwaterScene::set_seabed_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t,
+                                     SurfaceHit& hit) const {
   const Eigen::Vector3d p = origin + t * direction;
   hit.t = t;
   hit.instance = kStaticInstance;

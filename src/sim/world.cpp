@@ -17,6 +17,8 @@ namespace {
 // The controller measures coverage on images this many times smaller than the output.
 constexpr int kCoverageDownscale = 8;
 constexpr int kBisectionSteps = 9;
+// Instants averaged for motion blur; odd, so that the middle one is the frame's own.
+constexpr int kExposureSamples = 5;
 
 [[noreturn]] void reject(const char* name, double value, const char* requirement) {
   std::ostringstream message;
@@ -33,6 +35,45 @@ double fraction_of(const cv::Mat& instances, detail::UntrustedPredicate predicat
   return static_cast<double>(count) / static_cast<double>(instances.total());
 }
 
+detail::RenderBuffers render_at(const detail::SceneModel& model, double t, const SE3d& T_world_camera, double reach,
+                                const detail::RenderSettings& settings) {
+  const auto scene = model.build_scene(t, T_world_camera, reach);
+  return detail::render_scene(*scene, model.camera(), T_world_camera, settings);
+}
+
+// Replaces the image rendered at time t by the mean over the exposure centred on t. Accumulating in double
+// keeps a scene that does not change over the exposure bit-identical to the unblurred render. Pixels that
+// are trusted at t but show an untrusted instance at another instant take that instance, so the mask covers
+// the whole smear.
+void blur_over_exposure(const detail::SceneModel& model, double t, double reach, const detail::RenderSettings& settings,
+                        detail::RenderBuffers& buffers) {
+  const WorldOptions& options = model.options();
+  cv::Mat sum;
+  buffers.image.convertTo(sum, CV_64FC3);
+  const cv::Mat centre_instances = buffers.instances.clone();
+  for (int k = 0; k < kExposureSamples; ++k) {
+    const double offset = (static_cast<double>(k) / (kExposureSamples - 1) - 0.5) * options.exposure / options.fps;
+    if (offset == 0.0) continue;
+    const detail::RenderBuffers sub = render_at(model, t + offset, model.T_world_camera_at(t + offset), reach, settings);
+    cv::Mat sub_image;
+    sub.image.convertTo(sub_image, CV_64FC3);
+    sum += sub_image;
+    for (int y = 0; y < sum.rows; ++y) {
+      const int* centre = centre_instances.ptr<int>(y);
+      const int* seen = sub.instances.ptr<int>(y);
+      const float* seen_depth = sub.depth.ptr<float>(y);
+      int* ids = buffers.instances.ptr<int>(y);
+      float* depth = buffers.depth.ptr<float>(y);
+      for (int x = 0; x < sum.cols; ++x) {
+        if (ids[x] != centre[x] || settings.untrusted(centre[x]) || !settings.untrusted(seen[x])) continue;
+        ids[x] = seen[x];
+        depth[x] = seen_depth[x];
+      }
+    }
+  }
+  sum.convertTo(buffers.image, CV_32FC3, 1.0 / kExposureSamples);
+}
+
 }  // namespace
 
 void WorldOptions::validate() const {
@@ -47,6 +88,8 @@ void WorldOptions::validate() const {
     reject("dynamic_fraction", dynamic_fraction, "below 1 (negative: uncontrolled)");
   if (!(object_reach >= 0 && object_reach <= 1)) reject("object_reach", object_reach, "in [0, 1]");
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) reject("noise_sigma", noise_sigma, "finite and >= 0");
+  if (!(camera_speed >= 0 && camera_speed <= 1)) reject("camera_speed", camera_speed, "in [0, 1]");
+  if (!(exposure > 0 && exposure <= 1)) reject("exposure", exposure, "in (0, 1]");
 }
 
 World::World(std::shared_ptr<const detail::SceneModel> model) : model_(std::move(model)) {}
@@ -87,9 +130,16 @@ double World::choose_reach(int frame, const SE3d& T_world_camera) const {
   detail::RenderSettings settings;
   settings.antialias = false;
   settings.shade = false;
+  // The first pass traces the environment; the others reuse its distances.
+  cv::Mat environment;
   const auto coverage = [&](double reach) {
-    const auto scene = model_->build_scene(frame, T_world_camera, reach);
-    return fraction_of(detail::render_scene(*scene, small, T_world_camera, settings).instances, detail::moving_instance);
+    const auto scene = model_->build_scene(model_->time(frame), T_world_camera, reach);
+    detail::RenderBuffers ids = detail::render_scene(*scene, small, T_world_camera, settings);
+    if (settings.environment == nullptr) {
+      environment = ids.environment;
+      settings.environment = &environment;
+    }
+    return fraction_of(ids.instances, detail::moving_instance);
   };
   // Coverage grows with the reach; bisect for the target.
   double lo = 0.0;
@@ -109,12 +159,12 @@ RenderedFrame World::render(int frame) const {
   out.timestamp = timestamp(frame);
   const WorldOptions& options = model_->options();
   const double reach = options.moving_objects ? choose_reach(frame, out.T_world_camera) : 0.0;
-  const auto scene = model_->build_scene(frame, out.T_world_camera, reach);
   detail::RenderSettings settings;
   settings.antialias = options.antialias;
   settings.vignetting = options.vignetting;
   settings.untrusted = model_->untrusted();
-  detail::RenderBuffers buffers = detail::render_scene(*scene, model_->camera(), out.T_world_camera, settings);
+  detail::RenderBuffers buffers = render_at(*model_, out.timestamp, out.T_world_camera, reach, settings);
+  if (options.motion_blur) blur_over_exposure(*model_, out.timestamp, reach, settings, buffers);
   if (options.noise_sigma > 0) {
     // Serial and seeded per frame, so noise does not depend on the thread count or the rendering order.
     cv::RNG rng(options.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);

@@ -42,6 +42,31 @@ Eigen::Matrix<double, 2, int(N)> numeric_jacobian(const ReprojectionError& error
   return J;
 }
 
+struct RandomObservation {
+  maskslam::SE3d T_camera_world;
+  Eigen::Vector3d p_camera;
+  Eigen::Vector2d pixel;
+  double sigma;
+  Blocks blocks;
+};
+
+// A random pose and a point 3-8 m in front of it, within the field of view, observed with pixel noise at
+// one of four octaves' sigma.
+RandomObservation random_observation(const maskslam::PinholeCamera& camera, std::mt19937& rng, int trial) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  maskslam::SE3d::Tangent xi;
+  for (int k = 0; k < 6; ++k) xi[k] = 0.3 * gauss(rng);
+  const maskslam::SE3d T_camera_world = maskslam::SE3d::exp(xi);
+  const Eigen::Vector3d p_camera(gauss(rng), 0.7 * gauss(rng), 3.0 + 5.0 * std::abs(gauss(rng)) / 3.0);
+  const Eigen::Vector3d p_world = T_camera_world.inverse() * p_camera;
+  const Eigen::Vector2d pixel = camera.project(p_camera) + Eigen::Vector2d(gauss(rng), gauss(rng));
+  const Eigen::Quaterniond& q = T_camera_world.quaternion();
+  return {T_camera_world, p_camera, pixel, std::pow(1.2, trial % 4),
+          Blocks{{q.x(), q.y(), q.z(), q.w()},
+                 {T_camera_world.translation().x(), T_camera_world.translation().y(), T_camera_world.translation().z()},
+                 {p_world.x(), p_world.y(), p_world.z()}}};
+}
+
 }  // namespace
 
 TEST_CASE("reprojection error: value is the whitened pixel difference", "[backend][reprojection]") {
@@ -67,22 +92,8 @@ TEST_CASE("reprojection error: value is the whitened pixel difference", "[backen
 TEST_CASE("reprojection error: Ceres autodiff Jacobians match numeric differentiation", "[backend][reprojection]") {
   const maskslam::PinholeCamera camera = maskslam::synthetic_camera();
   std::mt19937 rng(17);
-  std::normal_distribution<double> gauss(0.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
-    maskslam::SE3d::Tangent xi;
-    for (int k = 0; k < 6; ++k) xi[k] = 0.3 * gauss(rng);
-    const maskslam::SE3d T_camera_world = maskslam::SE3d::exp(xi);
-    // A point 3-8 m in front of the camera, within the field of view.
-    const Eigen::Vector3d p_camera(gauss(rng), 0.7 * gauss(rng), 3.0 + 5.0 * std::abs(gauss(rng)) / 3.0);
-    const Eigen::Vector3d p_world = T_camera_world.inverse() * p_camera;
-    const Eigen::Vector2d pixel = camera.project(p_camera) + Eigen::Vector2d(gauss(rng), gauss(rng));
-    const double sigma = std::pow(1.2, trial % 4);
-
-    const Eigen::Quaterniond& q = T_camera_world.quaternion();
-    const Blocks blocks{
-        {q.x(), q.y(), q.z(), q.w()},
-        {T_camera_world.translation().x(), T_camera_world.translation().y(), T_camera_world.translation().z()},
-        {p_world.x(), p_world.y(), p_world.z()}};
+    const auto [T_camera_world, p_camera, pixel, sigma, blocks] = random_observation(camera, rng, trial);
     const Cost cost(new ReprojectionError(camera, pixel, sigma));
     Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
@@ -104,4 +115,38 @@ TEST_CASE("reprojection error: Ceres autodiff Jacobians match numeric differenti
     const Eigen::Matrix<double, 2, 3> analytic = camera.project_jacobian(p_camera) * T_camera_world.rotation() / sigma;
     CHECK((Eigen::Matrix<double, 2, 3>(J_p) - analytic).norm() < 1e-9 * (1 + analytic.norm()));
   }
+}
+
+TEST_CASE("reprojection error: the written-out pose Jacobians match numeric differentiation on the manifold",
+          "[backend][reprojection]") {
+  const maskslam::PinholeCamera camera = maskslam::synthetic_camera();
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 20; ++trial) {
+    const auto [T_camera_world, p_camera, pixel, sigma, blocks] = random_observation(camera, rng, trial);
+    const Eigen::Quaterniond& q = T_camera_world.quaternion();
+    const ReprojectionError error(camera, pixel, sigma);
+
+    Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
+    Eigen::Vector2d residual;
+    REQUIRE(error.evaluate_with_pose_jacobians(blocks.q.data(), blocks.t.data(), blocks.p.data(), residual.data(),
+                                               J_q.data(), J_t.data()));
+    CHECK((residual - evaluate(error, blocks)).norm() < 1e-9);
+    // The functor normalises its quaternion, so its numeric Jacobian has no radial part; the written-out one
+    // must agree along the tangent of the unit sphere, the projector I - q q^T.
+    const Eigen::Vector4d q_vector(q.x(), q.y(), q.z(), q.w());
+    const Eigen::Matrix4d tangent = Eigen::Matrix4d::Identity() - q_vector * q_vector.transpose();
+    const auto numeric_q = numeric_jacobian(error, blocks, &Blocks::q);
+    const auto numeric_t = numeric_jacobian(error, blocks, &Blocks::t);
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q) * tangent - numeric_q).norm() < 1e-5 * (1 + numeric_q.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric_t).norm() < 1e-5 * (1 + numeric_t.norm()));
+  }
+  // A point in the camera's plane has no projection: reported, not evaluated.
+  const ReprojectionError error(camera, Eigen::Vector2d(320, 240), 1.0);
+  const std::array<double, 4> identity{0, 0, 0, 1};
+  const std::array<double, 3> zero{0, 0, 0};
+  const std::array<double, 3> in_plane{1.0, 0.5, 0.0};
+  double residual[2];
+  CHECK_FALSE(error.evaluate_with_pose_jacobians(identity.data(), zero.data(), in_plane.data(), residual, nullptr,
+                                                 nullptr));
 }

@@ -98,6 +98,11 @@ TEST_CASE("Hamming distance equals OpenCV's", "[matcher]") {
     CHECK(maskslam::hamming_distance(a.ptr<std::uint8_t>(), b.ptr<std::uint8_t>()) ==
           static_cast<int>(cv::norm(a, b, cv::NORM_HAMMING)));
   }
+  // All 256 bits differ: the largest distance, one more than a byte can count.
+  const cv::Mat a = random_descriptor(rng);
+  cv::Mat complement;
+  cv::bitwise_not(a, complement);
+  CHECK(maskslam::hamming_distance(a.ptr<std::uint8_t>(), complement.ptr<std::uint8_t>()) == 256);
 }
 
 TEST_CASE("KeypointGrid finds exactly what a full scan finds", "[matcher]") {

@@ -9,6 +9,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/segment/dehaze.hpp"
 #include "maskslam/segment/guided_filter.hpp"
+#include "maskslam/sim/underwater_world.hpp"
 #include "suim.hpp"
 #include "synthetic_scenes.hpp"
 
@@ -143,6 +144,25 @@ TEST_CASE("Dehazer recovers the atmospheric light and the transmission of a synt
   CHECK(mean_abs_difference(recovered, scene.clear, seabed) < 0.8 * mean_abs_difference(scene.hazy, scene.clear, seabed));
 }
 
+TEST_CASE("The fast guided filter stays close to the exact one on a smooth transmission", "[segment][dehaze]") {
+  const HazyScene scene = hazy_scene(cv::Size(320, 240), 5);
+  const Dehazer exact({.guided_subsample = 1});
+  const Dehazer fast({.guided_subsample = 4});
+  const Dehazer::Estimate a = exact.estimate(scene.hazy), b = fast.estimate(scene.hazy);
+  CHECK(a.atmospheric_light == b.atmospheric_light);
+  CHECK(cv::norm(a.dark_channel, b.dark_channel, cv::NORM_INF) == 0.0);
+  const double mean_difference = cv::mean(cv::abs(a.transmission - b.transmission))[0];
+  const double largest_difference = cv::norm(a.transmission, b.transmission, cv::NORM_INF);
+  std::printf("Dehazer transmission, fast (subsample 4) vs exact guided filter, 320x240: mean |diff| %.4f, max %.4f\n",
+              mean_difference, largest_difference);
+  CHECK(mean_difference < 0.01);
+  CHECK(largest_difference < 0.1);
+  const cv::Mat recovered_exact = exact.recover(scene.hazy, a), recovered_fast = fast.recover(scene.hazy, b);
+  CHECK(mean_abs_difference(recovered_exact, recovered_fast, cv::Rect(0, 0, 320, 240)) < 1.0);
+  REQUIRE_THROWS_AS(Dehazer({.guided_subsample = 0}), InputError);
+  REQUIRE_THROWS_AS(guided_filter(a.transmission, a.transmission, 8, 1e-3, 0), InputError);
+}
+
 TEST_CASE("Dehazer rejects bad options and input", "[segment][dehaze]") {
   REQUIRE_THROWS_AS(Dehazer({.patch_size = 14}), InputError);
   REQUIRE_THROWS_AS(Dehazer({.omega = 1.5}), InputError);
@@ -159,6 +179,7 @@ namespace {
 
 struct KeypointFigures {
   int synthetic_hazy = 0, synthetic_dehazed = 0, synthetic_clear = 0, suim_hazy = 0, suim_dehazed = 0;
+  int world_hazy = 0, world_dehazed = 0;
 };
 
 KeypointFigures keypoint_figures() {
@@ -171,6 +192,15 @@ KeypointFigures keypoint_figures() {
     figures.suim_hazy += orb_keypoints(sample.image);
     figures.suim_dehazed += orb_keypoints(Dehazer().dehaze(sample.image));
   }
+  // Held-out seed of the underwater world, whose haze is the renderer's t = exp(-beta d) per channel.
+  WorldOptions world_options;
+  world_options.seed = 101;
+  const UnderwaterWorld world(world_options);
+  for (int frame : {0, 100, 200}) {
+    const cv::Mat image = world.render(frame).image;
+    figures.world_hazy += orb_keypoints(image);
+    figures.world_dehazed += orb_keypoints(Dehazer().dehaze(image));
+  }
   return figures;
 }
 
@@ -179,9 +209,10 @@ KeypointFigures keypoint_figures() {
 TEST_CASE("Dehazing raises the ORB keypoint count on hazy images", "[segment][dehaze]") {
   const KeypointFigures figures = keypoint_figures();
   std::printf("ORB keypoints (cv::ORB, FAST threshold 20, uncapped), without -> with dehazing: synthetic haze 640x480 %d -> %d "
-              "(haze-free %d); 8 SUIM photographs, total %d -> %d\n",
+              "(haze-free %d); 8 SUIM photographs, total %d -> %d; underwater world seed 101, frames 0, 100, 200, "
+              "total %d -> %d\n",
               figures.synthetic_hazy, figures.synthetic_dehazed, figures.synthetic_clear, figures.suim_hazy,
-              figures.suim_dehazed);
+              figures.suim_dehazed, figures.world_hazy, figures.world_dehazed);
   CHECK(figures.synthetic_dehazed > figures.synthetic_hazy);
   CHECK(figures.suim_dehazed > figures.suim_hazy);
 }

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 
 #include "maskslam/error.hpp"
@@ -45,6 +46,28 @@ TEST_CASE("UnderwaterSegmenter scales larger frames to its processing width and 
   const double iou = test::iou(UnderwaterSegmenter().segment({scene.image}), scene.mask);
   INFO("IoU " << iou);
   CHECK(iou > 0.85);
+}
+
+TEST_CASE("UnderwaterSegmenter with the fast guided filter agrees with the exact one", "[segment][underwater]") {
+  UnderwaterSegmenter::Options exact_options;
+  exact_options.dehazer.guided_subsample = 1;
+  const UnderwaterSegmenter exact(exact_options), fast;
+  REQUIRE(fast.options().dehazer.guided_subsample == 4);
+  for (unsigned seed : {41u, 44u}) {
+    const test::LabelledImage scene = test::underwater_scene(cv::Size(640, 480), seed);
+    const double agreement = test::iou(fast.segment({scene.image}), exact.segment({scene.image}));
+    std::printf("UnderwaterSegmenter, fast vs exact guided filter, synthetic 640x480 seed %u: mask IoU %.4f\n", seed,
+                agreement);
+    CHECK(agreement > 0.97);
+  }
+  double fast_iou = 0.0, exact_iou = 0.0;
+  const auto samples = test::suim_samples();
+  for (const test::SuimSample& sample : samples) {
+    fast_iou += test::iou(fast.segment({sample.image}), sample.reject) / double(samples.size());
+    exact_iou += test::iou(exact.segment({sample.image}), sample.reject) / double(samples.size());
+  }
+  std::printf("UnderwaterSegmenter on SUIM, mean IoU: fast guided filter %.3f, exact %.3f\n", fast_iou, exact_iou);
+  CHECK(std::abs(fast_iou - exact_iou) < 0.02);
 }
 
 TEST_CASE("UnderwaterSegmenter on the 8 SUIM photographs (reject = water, divers, robots, fish)",

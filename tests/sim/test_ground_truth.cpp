@@ -165,6 +165,8 @@ TEST_CASE("removing the moving objects changes the image exactly where the mask 
 
 TEST_CASE("underwater: water without structure, particles and overlay text are masked", "[sim]") {
   WorldOptions options = testing::small_options(320, 240, 60);
+  // Small fish leave open water in view.
+  options.dynamic_fraction = 0.1;
   const RenderedFrame frame = make_world("underwater", options).render(10);
   const cv::Mat grey = testing::grey(frame.image);
   cv::Mat g, g2;

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <opencv2/features2d.hpp>
 
 #include "support.hpp"
@@ -25,5 +26,25 @@ TEST_CASE("ORB finds at least 800 keypoints on the static part of every world", 
       CHECK(keypoints.size() >= 800);
       CHECK(occupied >= 8);
     }
+  }
+}
+
+// The moving objects must mislead a tracker that does not mask them, as real instruments, cars and fish
+// do: they carry at least their share of the strongest ORB corners of the whole image.
+TEST_CASE("moving objects carry at least their area's share of ORB keypoints", "[sim]") {
+  const cv::Ptr<cv::ORB> orb = cv::ORB::create(1000, 1.2f, 8);
+  for (const std::string& name : testing::world_names()) {
+    const RenderedFrame rendered = make_world(name, testing::small_options(640, 480, 300)).render(150);
+    std::vector<cv::KeyPoint> keypoints;
+    orb->detect(testing::grey(rendered.image), keypoints);
+    REQUIRE(keypoints.size() > 500);
+    const cv::Mat moving = rendered.instances > 0;
+    const auto on_moving = std::count_if(keypoints.begin(), keypoints.end(), [&](const cv::KeyPoint& k) {
+      return moving.at<uchar>(cvRound(k.pt.y), cvRound(k.pt.x)) != 0;
+    });
+    const double share = static_cast<double>(on_moving) / static_cast<double>(keypoints.size());
+    INFO(name << ": " << on_moving << " of " << keypoints.size() << " keypoints on moving objects covering "
+              << rendered.dynamic_fraction << " of the image");
+    CHECK(share >= rendered.dynamic_fraction);
   }
 }

@@ -20,6 +20,21 @@ TEST_CASE("the requested dynamic fraction is met within 5 points in every frame"
   }
 }
 
+// Fish swim in schools that keep some of them in view, so the underwater target holds over a whole
+// 600-frame sequence, for any seed (seed 1 once fell to 19 % around frame 500).
+TEST_CASE("underwater: 30 % moving content in every frame of a long sequence, for several seeds", "[sim]") {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    WorldOptions options = testing::small_options(160, 120, 600);
+    options.seed = seed;
+    const World world = make_world("underwater", options);
+    for (int frame = 0; frame < 600; frame += 46) {
+      const double fraction = world.render(frame).dynamic_fraction;
+      INFO("seed " << seed << " frame " << frame << ": " << fraction);
+      CHECK(std::abs(fraction - 0.3) <= 0.05);
+    }
+  }
+}
+
 TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[sim]") {
   for (const std::string& name : testing::world_names()) {
     for (const CameraPath path : {CameraPath::Open, CameraPath::Loop}) {
@@ -70,6 +85,12 @@ TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
   options = {};
   options.dynamic_fraction = 1.5;
   CHECK_THROWS_AS(make_world("underwater", options), InputError);
+  options = {};
+  options.camera_speed = 1.5;
+  CHECK_THROWS_AS(make_world("endoscope", options), InputError);
+  options = {};
+  options.exposure = 0.0;
+  CHECK_THROWS_AS(make_world("driving", options), InputError);
   options = {};
   options.object_reach = 2;
   CHECK_THROWS_AS(options.validate(), InputError);

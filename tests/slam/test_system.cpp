@@ -83,7 +83,7 @@ TEST_CASE("Static endoscope world: every frame tracked after initialisation, ATE
   CHECK(rmse < 0.01 * summary.path_length);
 }
 
-TEST_CASE("Dynamic endoscope world: masking the instruments halves the ATE at least", "[system]") {
+TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60% at least", "[system]") {
   const WorldOptions options = small_world(90, true);
   const RunSummary masked = run<MaskRejector>("endoscope", options);
   const RunSummary unmasked = run<NoRejector>("endoscope", options);
@@ -92,8 +92,8 @@ TEST_CASE("Dynamic endoscope world: masking the instruments halves the ATE at le
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   CHECK(masked_rmse < 0.01 * masked.path_length);
-  // Measured: masked 0.000201, unmasked 0.000939 (79% lower).
-  CHECK(masked_rmse <= 0.5 * unmasked_rmse);
+  // Measured: masked 0.000305, unmasked 0.00275 (89% lower), path 0.0355.
+  CHECK(masked_rmse <= 0.4 * unmasked_rmse);
 }
 
 TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {

@@ -4,8 +4,12 @@
 /// underwater_slam.cpp):
 ///
 ///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
-///       [--segmenter none|gt|endoscope|motion|underwater] [--rejector none|mask|epipolar|mask+epipolar]
+///       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]
+///       [--rejector none|mask|epipolar|mask+epipolar]
 ///       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
+///
+/// ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter (segment/network_presets.hpp),
+/// from models/ unless --model names another file.
 ///
 /// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
 /// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json and trajectory.png (top

@@ -12,8 +12,10 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <string>
 #include <vector>
 
+#include "maskslam/error.hpp"
 #include "maskslam/geometry/camera.hpp"
 #include "maskslam/geometry/se3.hpp"
 
@@ -50,6 +52,21 @@ struct BundleProblem {
   std::vector<BundlePoint> points;
   std::vector<BundleObservation> observations;
 };
+
+/// Throws InputError for an invalid camera or an observation that refers to a keyframe or point the
+/// problem does not hold; every Backend checks this first, whether or not it moves anything.
+inline void validate_bundle_problem(const BundleProblem& problem) {
+  problem.camera.validate();
+  for (std::size_t k = 0; k < problem.observations.size(); ++k) {
+    const BundleObservation& observation = problem.observations[k];
+    if (observation.keyframe >= problem.keyframes.size() || observation.point >= problem.points.size()) {
+      throw InputError("bundle problem: observation #" + std::to_string(k) + " refers to keyframe " +
+                       std::to_string(observation.keyframe) + " of " + std::to_string(problem.keyframes.size()) +
+                       " and point " + std::to_string(observation.point) + " of " +
+                       std::to_string(problem.points.size()));
+    }
+  }
+}
 
 /// What a bundle adjustment did. `inlier[k]` refers to problem.observations[k]: true when, at the
 /// solution, the point lies in front of the camera and its whitened squared error is at most

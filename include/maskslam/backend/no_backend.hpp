@@ -27,8 +27,9 @@ class NoBackend {
   NoBackend() = default;
   explicit NoBackend(const Options& options) : options_(options) {}
 
-  BundleSummary optimize_local(BundleProblem& problem) const { return unchanged(problem.observations.size()); }
-  BundleSummary optimize_global(BundleProblem& problem) const { return unchanged(problem.observations.size()); }
+  /// Validates the problem like every Backend (InputError for a bad camera or index), then leaves it be.
+  BundleSummary optimize_local(BundleProblem& problem) const { return unchanged(problem); }
+  BundleSummary optimize_global(BundleProblem& problem) const { return unchanged(problem); }
 
   PoseSummary optimize_pose(PoseProblem& problem) const {
     PoseSummary summary;
@@ -80,7 +81,9 @@ class NoBackend {
     }
   }
 
-  static BundleSummary unchanged(std::size_t observations) {
+  static BundleSummary unchanged(const BundleProblem& problem) {
+    validate_bundle_problem(problem);
+    const std::size_t observations = problem.observations.size();
     BundleSummary summary;
     summary.usable = true;
     summary.inlier.assign(observations, true);

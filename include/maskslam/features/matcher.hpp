@@ -28,15 +28,32 @@ namespace maskslam {
 
 /// Hamming distance between two descriptors of kOrbDescriptorBytes bytes.
 inline int hamming_distance(const std::uint8_t* a, const std::uint8_t* b) noexcept {
-  int distance = 0;
-  for (int offset = 0; offset < kOrbDescriptorBytes; offset += 8) {
+  static_assert(kOrbDescriptorBytes == 32, "the bit counting below adds up four 64-bit words");
+  std::uint64_t words[4];
+  for (int k = 0; k < 4; ++k) {
     std::uint64_t x = 0;
     std::uint64_t y = 0;
-    std::memcpy(&x, a + offset, sizeof x);
-    std::memcpy(&y, b + offset, sizeof y);
-    distance += __builtin_popcountll(x ^ y);
+    std::memcpy(&x, a + 8 * k, sizeof x);
+    std::memcpy(&y, b + 8 * k, sizeof y);
+    words[k] = x ^ y;
   }
-  return distance;
+#if defined(__POPCNT__)
+  return __builtin_popcountll(words[0]) + __builtin_popcountll(words[1]) + __builtin_popcountll(words[2]) +
+         __builtin_popcountll(words[3]);
+#else
+  // Without -mpopcnt (Debian's x86-64 baseline) __builtin_popcountll is a call into libgcc per word, which
+  // made up a tenth of a whole SLAM run. Counting bits in parallel within each word instead keeps it inline:
+  // the four words' per-byte counts add up to at most 32 per byte, are widened to 16-bit lanes (the total
+  // reaches 256, one more than a byte holds) and summed by one multiply.
+  std::uint64_t bytes = 0;
+  for (std::uint64_t w : words) {
+    w -= (w >> 1) & 0x5555555555555555ULL;
+    w = (w & 0x3333333333333333ULL) + ((w >> 2) & 0x3333333333333333ULL);
+    bytes += (w + (w >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+  }
+  const std::uint64_t lanes = (bytes & 0x00ff00ff00ff00ffULL) + ((bytes >> 8) & 0x00ff00ff00ff00ffULL);
+  return static_cast<int>((lanes * 0x0001000100010001ULL) >> 48);
+#endif
 }
 
 /// Keypoints with their descriptors, without owning either; descriptors.row(i) belongs to keypoints[i].

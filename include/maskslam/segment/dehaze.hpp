@@ -25,6 +25,10 @@ class Dehazer {
     int guided_radius = 30;
     /// Regularisation of the guided filter, in squared intensity units of a 0..1 grey guide.
     double guided_eps = 1e-3;
+    /// The guided filter's coefficients are computed at 1/guided_subsample of the resolution (the fast
+    /// guided filter); the transmission is smooth, so 4 changes it by about a hundredth (see
+    /// docs/segmenters.md) and saves most of the estimate's time. 1 = the exact filter.
+    int guided_subsample = 4;
   };
 
   /// What dehazing inferred about one image.
@@ -39,7 +43,7 @@ class Dehazer {
 
   Dehazer() = default;
   /// InputError for an even or non-positive patch, omega or t0 outside [0, 1], a bright fraction outside
-  /// (0, 1], guided_radius < 1 or guided_eps <= 0.
+  /// (0, 1], guided_radius < 1, guided_eps <= 0 or guided_subsample < 1.
   explicit Dehazer(const Options& options);
 
   /// InputError unless the image is a non-empty CV_8UC3 or CV_8UC1.

@@ -18,6 +18,8 @@ class SyntheticSequence {
   std::optional<RenderedFrame> next_rendered();
 
   const World& world() const { return world_; }
+  /// Every frame's ground-truth T_world_camera, as the dataset readers offer theirs.
+  Trajectory ground_truth() const { return world_.trajectory(); }
 
  private:
   World world_;

@@ -45,6 +45,9 @@ struct WorldOptions {
   double fps = 30.0;
   std::uint64_t seed = 1;
   CameraPath path = CameraPath::Open;
+  /// Pace of the camera along its path in [0, 1] of the world's nominal speed; 0 holds it at its first
+  /// pose (below 1 a loop no longer closes).
+  double camera_speed = 1.0;
   /// false renders the same camera path with no moving objects at all (the static reference).
   bool moving_objects = true;
   /// Number of independently moving objects; 0 takes the world's default (instruments: 2, cars and
@@ -64,7 +67,13 @@ struct WorldOptions {
   bool overlay_text = true;
   /// Standard deviation of Gaussian sensor noise in grey levels; 0 for none.
   double noise_sigma = 0.0;
+  /// Darkening towards the image corners (30 % at the corners).
   bool vignetting = true;
+  /// Averages renders at several instants over the exposure (five times the rendering cost). Ground truth
+  /// stays the mid-exposure instant; pixels a moving object smears over are masked with that object.
+  bool motion_blur = false;
+  /// Shutter time as a fraction of the frame interval, in (0, 1], for motion_blur.
+  double exposure = 0.5;
   /// Supersample pixels on silhouettes and depth edges.
   bool antialias = true;
 

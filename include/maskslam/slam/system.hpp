@@ -138,23 +138,24 @@ class System {
     Frame frame = detail::build_frame(image, features, keep, camera_, frame_index_++, timestamp);
     previous_features_ = std::move(features);
     TrackResult result = tracker_.track(frame, mapper_idle());
+    std::optional<KeyFrameId> keyframe;
     if (result.new_keyframe) {
-      const KeyFrameId id = mapper_.insert_keyframe(frame);
-      {
-        std::lock_guard lock(map_.mutex());
-        tracker_.keyframe_inserted(id);
-      }
-      if (config_.deterministic) {
-        mapper_.map_keyframe(id);
-      } else {
-        std::lock_guard lock(queue_mutex_);
-        queue_.push_back(id);
-        queue_changed_.notify_one();
-      }
+      keyframe = mapper_.insert_keyframe(frame);
+      std::lock_guard lock(map_.mutex());
+      tracker_.keyframe_inserted(*keyframe);
+    }
+    result.tracking_ms = detail::milliseconds_since(tracking_start);
+    if (keyframe && config_.deterministic) {
+      const auto mapping_start = std::chrono::steady_clock::now();
+      mapper_.map_keyframe(*keyframe);
+      result.mapping_ms = detail::milliseconds_since(mapping_start);
+    } else if (keyframe) {
+      std::lock_guard lock(queue_mutex_);
+      queue_.push_back(*keyframe);
+      queue_changed_.notify_one();
     }
     result.segmentation_ms = segmentation_ms;
     result.extraction_ms = extraction_ms;
-    result.tracking_ms = detail::milliseconds_since(tracking_start);
     result.total_ms = detail::milliseconds_since(start);
     return result;
   }

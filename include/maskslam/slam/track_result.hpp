@@ -30,11 +30,14 @@ struct TrackResult {
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
   bool new_keyframe = false;
-  /// Wall time of the whole call and of its parts, milliseconds.
+  /// Wall time of the whole call and of its parts, milliseconds. tracking_ms is the pose estimation and
+  /// keyframe decision alone; mapping_ms is local mapping run inline, which only the deterministic mode does
+  /// (the threaded mapper works beside the tracker and is not part of any frame's time).
   double total_ms = 0.0;
   double segmentation_ms = 0.0;
   double extraction_ms = 0.0;
   double tracking_ms = 0.0;
+  double mapping_ms = 0.0;
 };
 
 }  // namespace maskslam

@@ -1,0 +1,264 @@
+#!/usr/bin/python3
+"""Trains one segmentation network on sequence folders, exports it to ONNX, checks the export in cv2.dnn
+and evaluates the exported file on held-out sequences; writes <out>.onnx, <out>.json (the manifest) and
+the parity reference <out>.parity.png / <out>.parity.bin / <out>.parity_mask.png.
+
+Example (what train_all.sh runs for the endoscope model):
+  /usr/bin/python3 tools/train/train.py --arch ternausnet16 --width 0.0625 --size 160x128 \\
+      --train data/endoscope/train_* --test data/endoscope/test_* --labels binary --vertical-flip \\
+      --epochs 6 --out models/endoscope_ternausnet16_small
+"""
+
+import argparse
+import json
+import os
+import shlex
+import sys
+import time
+
+import cv2
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from architectures import ARCHITECTURES, make_optimiser, predict_labels  # noqa: E402
+from augment import augment  # noqa: E402
+from datasets import (DRIVING_CLASSES, LABEL_SCHEMES, cross_validation_split, load_frame_labels,  # noqa: E402
+                      load_sequence)
+from metrics import class_ious, summarise  # noqa: E402
+from normalisation import describe, normalise  # noqa: E402
+from onnx_export import ABSOLUTE_TOLERANCE, RELATIVE_TOLERANCE, export, parity, run_opencv, run_torch  # noqa: E402
+
+def parse_size(text):
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not WIDTHxHEIGHT")
+    return width, height
+
+
+def parse_arguments(argv):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--arch", required=True, choices=sorted(ARCHITECTURES))
+    p.add_argument("--width", type=float, default=1.0, help="channel multiplier (1 = the seed's network)")
+    p.add_argument("--size", type=parse_size, required=True, help="network input WIDTHxHEIGHT")
+    p.add_argument("--train", nargs="+", required=True, help="training sequence folders (split by --folds)")
+    p.add_argument("--test", nargs="*", default=[], help="held-out sequence folders (never trained on)")
+    p.add_argument("--labels", choices=LABEL_SCHEMES, default="binary")
+    p.add_argument("--folds", type=int, default=4, help="cross-validation folds over the training sequences")
+    p.add_argument("--fold", type=int, default=0, help="which fold validates; -1: train on all, no validation")
+    p.add_argument("--every", type=int, default=1, help="use every N-th frame of each sequence")
+    p.add_argument("--epochs", type=int, required=True)
+    p.add_argument("--batch", type=int, default=8)
+    p.add_argument("--lr", type=float, default=1e-3, help="initial learning rate (cosine decay to 0)")
+    p.add_argument("--weight-decay", type=float, default=0.0)
+    p.add_argument("--dropout", type=float, help="FCN8s only: dropout after fc6 and fc7 (FCN's default 0.5)")
+    p.add_argument("--vertical-flip", action="store_true", help="also flip vertically (no 'up' in the domain)")
+    p.add_argument("--vgg16-checkpoint", help="torchvision vgg16 state dict to start the encoder from")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", required=True, help="output path prefix (…/name): writes name.onnx, name.json, …")
+    p.add_argument("--data-recipe", default="", help="how the sequences were made, for the manifest")
+    p.add_argument("--checkpoint", help="also save the trained torch state dict to this file")
+    return p.parse_args(argv)
+
+
+def load_all(folders, size, scheme, every):
+    images, labels = zip(*(load_sequence(folder, size, scheme, every) for folder in folders))
+    return np.concatenate(images), np.concatenate(labels)
+
+
+def to_input(images, normalisation):
+    return normalise(torch.from_numpy(images).permute(0, 3, 1, 2).float(), normalisation)
+
+
+def train(network, arch, images, labels, args, log):
+    generator = torch.Generator().manual_seed(args.seed)
+    optimiser = make_optimiser(arch.optimiser, network.parameters(), args.lr, args.weight_decay)
+    steps_per_epoch = (len(images) + args.batch - 1) // args.batch
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, args.epochs * steps_per_epoch)
+    image_tensor = torch.from_numpy(images).permute(0, 3, 1, 2)
+    label_tensor = torch.from_numpy(labels)
+    losses = []
+    for epoch in range(args.epochs):
+        network.train()
+        order = torch.randperm(len(images), generator=generator)
+        total, started = 0.0, time.time()
+        for start in range(0, len(images), args.batch):
+            chosen = order[start:start + args.batch]
+            batch_images, batch_labels = augment(image_tensor[chosen].float(), label_tensor[chosen].long(),
+                                                 generator, vertical_flip=args.vertical_flip)
+            loss = arch.loss(network(normalise(batch_images, arch.normalisation)), batch_labels)
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            schedule.step()
+            total += float(loss) * len(chosen)
+        losses.append(total / len(images))
+        log(f"epoch {epoch + 1}/{args.epochs}: loss {losses[-1]:.4f} ({time.time() - started:.0f} s)")
+    return losses
+
+
+def reject_class(arch):
+    return 1 if arch.output == "logit" else DRIVING_CLASSES.index("moving_object")
+
+
+def evaluate(decisions, labels, arch):
+    """Scores of the reject mask (and, for class outputs, every class's IoU)."""
+    reject = reject_class(arch)
+    result = summarise([d == reject for d in decisions], [t == reject for t in labels])
+    if arch.output == "classes":
+        result["class_iou"] = dict(zip(DRIVING_CLASSES, class_ious(decisions, labels, len(DRIVING_CLASSES))))
+    return result
+
+
+def decide(scores, arch):
+    return predict_labels(torch.from_numpy(scores), arch.output).numpy()
+
+
+def decide_at_frame_size(scores, frame_labels, arch):
+    """Decisions at each frame's resolution the way the C++ OnnxSegmenter makes them: logits resized
+    bilinearly, then thresholded; class ids from the arg max at network resolution, resized by nearest."""
+    decisions = []
+    for score, label in zip(scores, frame_labels):
+        size = (label.shape[1], label.shape[0])
+        if arch.output == "logit":
+            decisions.append((cv2.resize(score[0], size, interpolation=cv2.INTER_LINEAR) > 0).astype(np.uint8))
+        else:
+            decisions.append(cv2.resize(score.argmax(axis=0).astype(np.uint8), size, interpolation=cv2.INTER_NEAREST))
+    return decisions
+
+
+def torch_scores(network, images, arch, batch=8):
+    return np.concatenate([run_torch(network, to_input(images[i:i + batch], arch.normalisation).numpy())
+                           for i in range(0, len(images), batch)])
+
+
+def write_parity(prefix, network, image, arch):
+    """One reference image at the network's input size, torch's raw output for it (float32, C order,
+    shape in the manifest) and the mask the segmenter should produce (255 = reject)."""
+    inputs = to_input(image[None], arch.normalisation).numpy()
+    scores = run_torch(network, inputs)
+    cv2.imwrite(prefix + ".parity.png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+    scores.astype("<f4").tofile(prefix + ".parity.bin")
+    reject = decide(scores, arch)[0] == reject_class(arch)
+    cv2.imwrite(prefix + ".parity_mask.png", np.where(reject, 255, 0).astype(np.uint8))
+    return list(scores.shape)
+
+
+def main(argv):
+    args = parse_arguments(argv)
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    arch = ARCHITECTURES[args.arch]
+    name = os.path.basename(args.out)
+    log = lambda message: print(f"[{name}] {message}", flush=True)  # noqa: E731
+    width, height = args.size
+    classes = len(DRIVING_CLASSES) if args.labels == "driving_classes" else 1
+    if (arch.output == "classes") != (classes > 1):
+        raise SystemExit(f"--arch {args.arch} outputs {arch.output}; --labels {args.labels} does not fit it")
+    if args.dropout is not None and args.arch != "fcn8s":
+        raise SystemExit("--dropout applies to fcn8s only")
+    network = arch.build(args.width, classes, **({} if args.dropout is None else {"dropout": args.dropout}))
+    if width % network.multiple or height % network.multiple:
+        raise SystemExit(f"--size {width}x{height}: {args.arch} needs multiples of {network.multiple}")
+    if args.vgg16_checkpoint:
+        if not arch.has_vgg16_encoder:
+            raise SystemExit(f"--vgg16-checkpoint: {args.arch} has no VGG16 encoder")
+        network.encoder.load_torchvision(args.vgg16_checkpoint)
+
+    if args.fold < 0:
+        training, validation = sorted(args.train), []
+    else:
+        training, validation = cross_validation_split(args.train, args.folds, args.fold)
+    started = time.time()
+    train_images, train_labels = load_all(training, args.size, args.labels, args.every)
+    log(f"{len(train_images)} training images from {len(training)} sequences, {args.threads} threads")
+    losses = train(network, arch, train_images, train_labels, args, log)
+    training_seconds = time.time() - started
+
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    if args.checkpoint:
+        torch.save(network.state_dict(), args.checkpoint)
+    onnx_path = args.out + ".onnx"
+    export(network, onnx_path, width, height)
+    results = {}
+    worst_difference, worst_ratio = None, 0.0
+    for split, folders in (("validation", validation), ("test", args.test)):
+        if not folders:
+            continue
+        images, labels = load_all(folders, args.size, args.labels, 1)
+        reference = torch_scores(network, images, arch)
+        exported = run_opencv(onnx_path, to_input(images, arch.normalisation).numpy())
+        difference, ratio = parity(reference, exported)
+        worst_difference = max(difference, worst_difference or 0.0)
+        worst_ratio = max(ratio, worst_ratio)
+        # The shipped file is what is scored: the decisions come from cv2.dnn's output.
+        frame_labels = [label for folder in folders for label in load_frame_labels(folder, args.labels)]
+        results[split] = {"sequences": [os.path.basename(f) for f in folders],
+                          **evaluate(decide_at_frame_size(exported, frame_labels, arch), frame_labels, arch),
+                          "at_network_resolution": evaluate(decide(exported, arch), labels, arch)}
+        log(f"{split}: IoU {results[split]['iou']:.4f} Dice {results[split]['dice']:.4f} "
+            f"pixel accuracy {results[split]['pixel_accuracy']:.4f} ({len(images)} images at frame resolution)")
+        if split == "test":
+            output_shape = write_parity(args.out, network, images[0], arch)
+
+    manifest = {
+        "name": name,
+        "architecture": args.arch,
+        "source": arch.seed,
+        "width_multiplier": args.width,
+        "parameters": sum(p.numel() for p in network.parameters()),
+        "onnx": os.path.basename(onnx_path),
+        "onnx_opset": 11,
+        "input": {"shape": [1, 3, height, width], "channel_order": "RGB", "value_range": "0..255 before normalisation",
+                  "normalisation": describe(arch.normalisation), "resize_from_frame": "area"},
+        "output": {"kind": arch.output, "shape": [1, classes, height, width],
+                   "decision": "sigmoid(logit) > 0.5, i.e. logit > 0" if arch.output == "logit" else "argmax",
+                   "classes": list(DRIVING_CLASSES) if classes > 1 else ["keep", "reject"],
+                   "reject_classes": [reject_class(arch)]},
+        "labels": args.labels,
+        "training": {
+            "data_recipe": args.data_recipe,
+            "sequences": [os.path.basename(f) for f in training],
+            "validation_sequences": [os.path.basename(f) for f in validation],
+            "images": int(len(train_images)), "every_nth_frame": args.every,
+            "epochs": args.epochs, "batch": args.batch,
+            **({} if args.dropout is None else {"dropout": args.dropout}),
+            "optimiser": arch.optimiser, "learning_rate": args.lr,
+            "schedule": "cosine to 0 over all steps", "weight_decay": args.weight_decay,
+            "augmentation": "h-flip" + (", v-flip" if args.vertical_flip else "") +
+                            ", brightness/contrast/saturation x[0.8, 1.2], Gaussian noise sigma U[0, 6]",
+            "encoder_init": args.vgg16_checkpoint or "random (no ImageNet weights: trained from scratch)",
+            "seed": args.seed, "threads": args.threads, "loss_per_epoch": [round(v, 5) for v in losses],
+            "seconds": round(training_seconds, 1),
+        },
+        "evaluation": {"resolution": "each frame's own (the rendered size); masks made as OnnxSegmenter makes "
+                                     "them: frame area-resized to the input, logits resized bilinearly and "
+                                     "thresholded at 0 / class arg max resized by nearest neighbour. "
+                                     "at_network_resolution: labels resized to the network input instead",
+                       "scored_with": "cv2.dnn on the exported ONNX file", **results},
+        "parity": {"max_abs_difference_torch_vs_cv2_dnn": worst_difference,
+                   "tolerance": {"absolute": ABSOLUTE_TOLERANCE, "relative": RELATIVE_TOLERANCE,
+                                 "rule": "|cv2.dnn - torch| <= absolute + relative |torch| at every output value"},
+                   "max_difference_over_bound": worst_ratio,
+                   "image": name + ".parity.png", "scores": name + ".parity.bin",
+                   "scores_format": "float32 little-endian, C order", "scores_shape": output_shape,
+                   "mask": name + ".parity_mask.png"} if args.test else None,
+        "command": shlex.join(["/usr/bin/python3", "tools/train/train.py", *argv]),
+        "reproduce_all": "tools/train/train_all.sh (renders the sequences, trains and checks all shipped models)",
+    }
+    with open(args.out + ".json", "w") as f:
+        json.dump(manifest, f, indent=2)
+        f.write("\n")
+    log(f"wrote {onnx_path} ({os.path.getsize(onnx_path) / 1e6:.2f} MB) and {args.out}.json "
+        f"in {time.time() - started:.0f} s; max |cv2.dnn - torch| {worst_difference}, "
+        f"{worst_ratio:.3f} of the bound")
+    if worst_ratio > 1:
+        raise SystemExit(f"{onnx_path}: cv2.dnn differs from torch by more than {ABSOLUTE_TOLERANCE} + "
+                         f"{RELATIVE_TOLERANCE} |torch| (max |difference| {worst_difference})")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
