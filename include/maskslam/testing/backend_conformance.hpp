@@ -82,25 +82,25 @@ inline bool same_observations(const std::vector<BundleObservation>& a, const std
   return true;
 }
 
-// Keyframes whose pose or `fixed` flag differ bit-wise; `only_fixed` restricts the comparison to fixed ones.
-inline std::size_t moved_keyframes(const BundleProblem& before, const BundleProblem& after, bool only_fixed) {
+// Entries (keyframes or points) whose value or `fixed` flag differ bit-wise; `only_fixed` restricts the
+// comparison to the fixed ones.
+template <class Entry, class Value>
+std::size_t moved_entries(const std::vector<Entry>& before, const std::vector<Entry>& after, Value Entry::*value,
+                          bool only_fixed) {
   std::size_t moved = 0;
-  for (std::size_t i = 0; i < before.keyframes.size(); ++i) {
-    if (only_fixed && !before.keyframes[i].fixed) continue;
-    moved += before.keyframes[i].fixed != after.keyframes[i].fixed ||
-             !same_bits(before.keyframes[i].T_camera_world, after.keyframes[i].T_camera_world);
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    if (only_fixed && !before[i].fixed) continue;
+    moved += before[i].fixed != after[i].fixed || !same_bits(before[i].*value, after[i].*value);
   }
   return moved;
 }
 
+inline std::size_t moved_keyframes(const BundleProblem& before, const BundleProblem& after, bool only_fixed) {
+  return moved_entries(before.keyframes, after.keyframes, &BundleKeyframe::T_camera_world, only_fixed);
+}
+
 inline std::size_t moved_points(const BundleProblem& before, const BundleProblem& after, bool only_fixed) {
-  std::size_t moved = 0;
-  for (std::size_t j = 0; j < before.points.size(); ++j) {
-    if (only_fixed && !before.points[j].fixed) continue;
-    moved += before.points[j].fixed != after.points[j].fixed ||
-             !same_bits(before.points[j].p_world, after.points[j].p_world);
-  }
-  return moved;
+  return moved_entries(before.points, after.points, &BundlePoint::p_world, only_fixed);
 }
 
 // The problem's size and observations, which no backend may change.
