@@ -1,7 +1,8 @@
 // Speed of the segmenters per frame at 320x256 and 640x480, on 1 and 2 OpenCV threads, in wall time (CPU
 // time of the calling thread would hide the second thread's work). Targets (issue 5): endoscope and
 // underwater >= 100 Hz at 640x480 on one thread, motion >= 30 Hz. The networks run the shipped models of
-// models/ (or $MASKSLAM_MODEL_DIR) and are skipped when a model is absent.
+// models/ (or $MASKSLAM_MODEL_DIR) and are skipped when a model is absent; their CPU time is the whole
+// process's, so that a second thread's work shows.
 
 #include <benchmark/benchmark.h>
 
@@ -71,6 +72,9 @@ void network(benchmark::State& state) {
   try {
     OnnxSegmenter::Options options = preset({});
     options.threads = static_cast<int>(state.range(1));
+    // The presets shrink every frame to the manifest's input; a network exported at the frame's own size
+    // costs what this runs (a network whose fixed pooling does not fit that size is skipped).
+    if (state.range(2) != 0) options.input_size = size_of(state);
     OnnxSegmenter segmenter(options);
     const test::LabelledImage scene = test::endoscope_scene(size_of(state), 7, 2, true);
     benchmark::DoNotOptimize(segmenter.segment({scene.image}));
@@ -90,12 +94,22 @@ void sizes_and_threads(benchmark::internal::Benchmark* benchmark) {
   }
 }
 
+void networks_at_sizes_and_threads(benchmark::internal::Benchmark* benchmark) {
+  benchmark->ArgNames({"width", "threads", "at_frame_size"})->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark->MeasureProcessCPUTime();
+  for (int at_frame_size : {0, 1}) {
+    for (int width : {320, 640}) {
+      for (int threads : {1, 2}) benchmark->Args({width, threads, at_frame_size});
+    }
+  }
+}
+
 }  // namespace
 
 BENCHMARK(endoscope)->Apply(sizes_and_threads);
 BENCHMARK(underwater)->Apply(sizes_and_threads);
 BENCHMARK(dehaze)->Apply(sizes_and_threads);
 BENCHMARK(motion)->Apply(sizes_and_threads);
-BENCHMARK(network<ternausnet16_options>)->Name("ternausnet16")->Apply(sizes_and_threads);
-BENCHMARK(network<icnet>)->Name("icnet")->Apply(sizes_and_threads);
-BENCHMARK(network<fcn8s_options>)->Name("fcn8s")->Apply(sizes_and_threads);
+BENCHMARK(network<ternausnet16_options>)->Name("ternausnet16")->Apply(networks_at_sizes_and_threads);
+BENCHMARK(network<icnet>)->Name("icnet")->Apply(networks_at_sizes_and_threads);
+BENCHMARK(network<fcn8s_options>)->Name("fcn8s")->Apply(networks_at_sizes_and_threads);

@@ -41,6 +41,12 @@ if(NOT MASKSLAM_SANITIZE)
   set_tests_properties(cmake_consumer PROPERTIES TIMEOUT 600)
 endif()
 
+# The SLAM programs as a user runs them: every promised output, and exit code 2 on a bad argument.
+add_test(NAME slam_program
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/apps/slam_program.sh ${PROJECT_BINARY_DIR}/bin
+    ${PROJECT_BINARY_DIR}/slam_program_check)
+set_tests_properties(slam_program PROPERTIES TIMEOUT 600)
+
 # The training tools: a few steps of every architecture must lower the loss and export an ONNX file that
 # cv2.dnn loads and that matches torch. Python is not instrumented, so the sanitizer build skips it.
 if(NOT MASKSLAM_SANITIZE)

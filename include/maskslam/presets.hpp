@@ -19,6 +19,7 @@ namespace maskslam {
 /// SS-SLAM (endoscope seed): instrument masks, features inside them removed.
 using EndoscopeSlam = System<EndoscopeSegmenter, MaskRejector, CeresBackend>;
 /// Driving: moving cars and pedestrians found by motion (the weight-free path until the ICNet model ships).
+/// Construct it with driving_config() (slam/system_config.hpp), as driving_slam does.
 using DrivingSlam = System<MotionSegmenter, MaskRejector, CeresBackend>;
 /// Underwater seed: water, particles and fish rejected, textured structure kept.
 using UnderwaterSlam = System<UnderwaterSegmenter, MaskRejector, CeresBackend>;

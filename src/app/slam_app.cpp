@@ -133,12 +133,25 @@ std::string settings_path(const Arguments& a) {
 
 struct FrameStats {
   double timestamp = 0.0;
-  TrackingState state = TrackingState::Initializing;
-  int extracted = 0;
-  int rejected = 0;
-  double tracking_ms = 0.0;
-  double total_ms = 0.0;
+  TrackResult result;
 };
+
+// One row per input frame, so that a user can see where and why tracking failed.
+void write_frame_log(const std::filesystem::path& path, const std::vector<FrameStats>& stats) {
+  std::ofstream out(path);
+  if (!out) throw InputError("cannot write", path.string());
+  out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,segmentation_ms,"
+         "extraction_ms,tracking_ms,mapping_ms,total_ms,reason\n";
+  out << std::setprecision(9);
+  for (const FrameStats& s : stats) {
+    const TrackResult& r = s.result;
+    std::string reason = r.reason;
+    std::replace(reason.begin(), reason.end(), '"', '\'');
+    out << s.timestamp << ',' << to_string(r.state) << ',' << r.tracked_points << ',' << r.keypoints_extracted << ','
+        << r.keypoints_rejected << ',' << int(r.new_keyframe) << ',' << r.segmentation_ms << ',' << r.extraction_ms
+        << ',' << r.tracking_ms << ',' << r.mapping_ms << ',' << r.total_ms << ",\"" << reason << "\"\n";
+  }
+}
 
 double median_of(std::vector<double> values) {
   if (values.empty()) return 0.0;
@@ -220,7 +233,7 @@ R make_rejector(const Arguments& a) {
 template <class S, class R, class B>
 int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
         std::optional<SequenceFrame> first, S segmenter) {
-  SystemConfig config;
+  SystemConfig config = defaults.config;
   config.deterministic = a.deterministic;
   config.fps = settings.fps;
   config.extractor.n_features = settings.orb.n_features;
@@ -237,7 +250,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   while (frame && (a.max_frames < 0 || long(stats.size()) < a.max_frames)) {
     if (frame->T_world_camera) ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
     const TrackResult r = slam.track(*frame);
-    stats.push_back({frame->timestamp, r.state, r.keypoints_extracted, r.keypoints_rejected, r.tracking_ms, r.total_ms});
+    stats.push_back({frame->timestamp, r});
     if (show_progress) progress(stats.size(), sequence.size(), r);
     frame = sequence.next();
   }
@@ -250,6 +263,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   write_tum_trajectory((out / "trajectory.txt").string(), trajectory);
   write_tum_trajectory((out / "keyframes.txt").string(), slam.keyframe_trajectory());
   write_ply(out / "map.ply", slam.map());
+  write_frame_log(out / "frames.csv", stats);
 
   std::optional<AteResult> ate;
   std::optional<RpeResult> rpe;
@@ -267,8 +281,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   std::size_t tracked = 0;
   std::vector<double> tracking_ms;
   for (const FrameStats& s : stats) {
-    tracked += s.state == TrackingState::Ok;
-    tracking_ms.push_back(s.tracking_ms);
+    tracked += s.result.state == TrackingState::Ok;
+    tracking_ms.push_back(s.result.tracking_ms);
   }
   double mean_ms = 0.0;
   for (double ms : tracking_ms) mean_ms += ms;
@@ -293,8 +307,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
     for (std::size_t i = 0; i < stats.size(); ++i) json << (i ? "," : "") << get(stats[i]);
     json << "],\n";
   };
-  array("keypoints_extracted", [](const FrameStats& s) { return s.extracted; });
-  array("keypoints_rejected", [](const FrameStats& s) { return s.rejected; });
+  array("keypoints_extracted", [](const FrameStats& s) { return s.result.keypoints_extracted; });
+  array("keypoints_rejected", [](const FrameStats& s) { return s.result.keypoints_rejected; });
   if (ate) {
     json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
          << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n

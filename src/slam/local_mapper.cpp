@@ -87,8 +87,34 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
     for (std::size_t j = 0; j < kf2.keypoints.size(); ++j) {
       if (kf2.map_points[j] == kNoMapPoint || !map_.has_point(kf2.map_points[j])) free2.push_back(int(j));
     }
-    std::vector<int> best_for2(kf2.keypoints.size(), -1);
-    std::vector<int> best_distance2(kf2.keypoints.size(), std::numeric_limits<int>::max());
+    // The geometric checks run on every candidate that would improve the match, not only on the final one:
+    // under forward motion a repeated texture offers matches on the epipolar line behind the camera, and
+    // those must not displace the true match.
+    const auto reconstruct = [&](std::size_t i, std::size_t j) -> std::optional<Eigen::Vector3d> {
+      const int octave1 = kf1.keypoints[i].octave;
+      const int octave2 = kf2.keypoints[j].octave;
+      const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
+      TriangulationChecks checks;
+      checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
+      const std::optional<Eigen::Vector3d> p_world =
+          triangulate_checked(kf1.T_camera_world, normalized_of(camera_, kf1.undistorted[i]), kf2.T_camera_world,
+                              normalized_of(camera_, kf2.undistorted[j]), checks);
+      if (!p_world) return std::nullopt;
+      // The distance ratio must agree with the octave ratio, else the match is between different scales.
+      const double ratio_distance = (*p_world - c2).norm() / (*p_world - c1).norm();
+      const double ratio_octave = std::pow(scale_factor, octave1 - octave2);
+      if (ratio_distance * ratio_factor < ratio_octave || ratio_distance > ratio_octave * ratio_factor) {
+        return std::nullopt;
+      }
+      return p_world;
+    };
+    struct Match {
+      int keypoint1 = -1;
+      int distance = std::numeric_limits<int>::max();
+      Eigen::Vector3d p_world;
+    };
+    std::vector<Match> best_for2(kf2.keypoints.size());
+    std::vector<std::pair<int, int>> candidates;  // (distance, keypoint of kf2)
     for (std::size_t i = 0; i < kf1.keypoints.size(); ++i) {
       if (kf1.map_points[i] != kNoMapPoint && map_.has_point(kf1.map_points[i])) continue;
       const Eigen::Vector2d x1 = normalized_of(camera_, kf1.undistorted[i]);
@@ -96,11 +122,11 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
       const double line_norm = line.head<2>().norm();
       if (!(line_norm > 0)) continue;
       const std::uint8_t* d1 = kf1.descriptors.ptr<std::uint8_t>(int(i));
-      int best = -1;
-      int best_distance = detail::kStrictDistance + 1;
+      // Candidates in order of descriptor distance; the nearest that the geometry accepts wins.
+      candidates.clear();
       for (int j : free2) {
         const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(j));
-        if (distance >= best_distance) continue;
+        if (distance > detail::kStrictDistance) continue;
         const Eigen::Vector2d x2 = normalized_of(camera_, kf2.undistorted[std::size_t(j)]);
         const double sigma = std::pow(scale_factor, kf2.keypoints[std::size_t(j)].octave);
         // A match next to the epipole has no depth information: ORB-SLAM rejects it for monocular maps.
@@ -110,35 +136,31 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
         }
         const double epipolar_pixels = std::abs(line.dot(x2.homogeneous())) / line_norm * focal;
         if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * sigma * sigma) continue;
-        best = j;
-        best_distance = distance;
+        candidates.emplace_back(distance, j);
       }
-      if (best >= 0 && best_distance < best_distance2[std::size_t(best)]) {
-        best_distance2[std::size_t(best)] = best_distance;
-        best_for2[std::size_t(best)] = int(i);
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      int best_j = -1;
+      int best_distance = 0;
+      Eigen::Vector3d best_point;
+      for (const auto& [distance, j] : candidates) {
+        if (const std::optional<Eigen::Vector3d> p_world = reconstruct(i, std::size_t(j))) {
+          best_j = j;
+          best_distance = distance;
+          best_point = *p_world;
+          break;
+        }
       }
+      if (best_j < 0) continue;
+      Match& slot = best_for2[std::size_t(best_j)];
+      if (best_distance < slot.distance) slot = {int(i), best_distance, best_point};
     }
 
     for (std::size_t j = 0; j < best_for2.size(); ++j) {
-      const int i = best_for2[j];
-      if (i < 0) continue;
-      const KeyFrame& a = map_.keyframe(current);
-      const KeyFrame& b = map_.keyframe(neighbour_id);
-      const int octave1 = a.keypoints[std::size_t(i)].octave;
-      const int octave2 = b.keypoints[j].octave;
-      const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
-      TriangulationChecks checks;
-      checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
-      const std::optional<Eigen::Vector3d> p_world =
-          triangulate_checked(a.T_camera_world, normalized_of(camera_, a.undistorted[std::size_t(i)]), b.T_camera_world,
-                              normalized_of(camera_, b.undistorted[j]), checks);
-      if (!p_world) continue;
-      // The distance ratio must agree with the octave ratio, else the match is between different scales.
-      const double ratio_distance = (*p_world - c2).norm() / (*p_world - c1).norm();
-      const double ratio_octave = std::pow(scale_factor, octave1 - octave2);
-      if (ratio_distance * ratio_factor < ratio_octave || ratio_distance > ratio_octave * ratio_factor) continue;
-      const MapPointId point = map_.add_map_point(*p_world, current);
-      map_.add_observation(point, current, i);
+      const Match& match = best_for2[j];
+      if (match.keypoint1 < 0) continue;
+      const MapPointId point = map_.add_map_point(match.p_world, current);
+      map_.add_observation(point, current, match.keypoint1);
       map_.add_observation(point, neighbour_id, int(j));
       map_.update_descriptor(point);
       map_.update_normal_and_depth(point);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 
 #include "map_bundle.hpp"
@@ -403,16 +404,47 @@ bool Tracker::relocalize(Frame& frame) {
     KeyFrameId keyframe;
     std::vector<cv::DMatch> matches;
   };
-  std::vector<Candidate> candidates;
   MatcherOptions options;
   options.max_distance = detail::kStrictDistance;
   options.ratio = 0.75f;
+  const auto matches_with_points = [&](const KeyFrame& keyframe, const FeatureView& view) {
+    Candidate candidate{0, keyframe.id,
+                        match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors), view, options)};
+    for (const cv::DMatch& m : candidate.matches) {
+      candidate.with_points += keyframe.map_points[std::size_t(m.queryIdx)] != kNoMapPoint;
+    }
+    return candidate;
+  };
+  // Matching every keyframe in full cost 340 ms per lost frame with 66 keyframes, so a coarse pass with
+  // the frame's strongest keypoints ranks the keyframes and only the best few are matched in full.
+  constexpr std::size_t kCoarseKeypoints = 200;
+  constexpr std::size_t kFullyMatched = 10;
+  std::vector<std::size_t> strongest(frame.size());
+  std::iota(strongest.begin(), strongest.end(), std::size_t{0});
+  const std::size_t coarse_size = std::min(kCoarseKeypoints, strongest.size());
+  std::partial_sort(strongest.begin(), strongest.begin() + std::ptrdiff_t(coarse_size), strongest.end(),
+                    [&](std::size_t a, std::size_t b) {
+                      return frame.keypoints[a].response != frame.keypoints[b].response
+                                 ? frame.keypoints[a].response > frame.keypoints[b].response
+                                 : a < b;
+                    });
+  std::vector<cv::KeyPoint> coarse_keypoints;
+  cv::Mat coarse_descriptors;
+  for (std::size_t k = 0; k < coarse_size; ++k) {
+    coarse_keypoints.push_back(frame.keypoints[strongest[k]]);
+    coarse_descriptors.push_back(frame.descriptors.row(int(strongest[k])));
+  }
+  const FeatureView coarse(coarse_keypoints, coarse_descriptors);
+  std::vector<std::pair<std::size_t, KeyFrameId>> ranked;
   for (const auto& [id, keyframe] : map_.keyframes()) {
-    const std::vector<cv::DMatch> matches = match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors),
-                                                              frame.features(), options);
-    std::size_t with_points = 0;
-    for (const cv::DMatch& m : matches) with_points += keyframe.map_points[std::size_t(m.queryIdx)] != kNoMapPoint;
-    if (with_points >= 15) candidates.push_back({with_points, id, matches});
+    ranked.emplace_back(matches_with_points(keyframe, coarse).with_points, id);
+  }
+  std::sort(ranked.begin(), ranked.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+  std::vector<Candidate> candidates;
+  for (std::size_t k = 0; k < ranked.size() && k < kFullyMatched && ranked[k].first > 0; ++k) {
+    Candidate candidate = matches_with_points(map_.keyframe(ranked[k].second), frame.features());
+    if (candidate.with_points >= 15) candidates.push_back(std::move(candidate));
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
     return a.with_points != b.with_points ? a.with_points > b.with_points : a.keyframe < b.keyframe;
@@ -463,10 +495,12 @@ bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
       ++reference_points;
     }
   }
-  if (frame.index < last_keyframe_frame_ + std::uint64_t(std::max(0, options.min_frames_between_keyframes))) {
+  const int tracked = frame.matched_inliers();
+  const bool urgent = tracked < options.urgent_keyframe_ratio * reference_points;
+  const auto spacing = std::uint64_t(std::max(0, options.min_frames_between_keyframes));
+  if (!urgent && frame.index < last_keyframe_frame_ + spacing) {
     return false;
   }
-  const int tracked = frame.matched_inliers();
   const bool timeout = frame.index >= last_keyframe_frame_ + std::uint64_t(max_frames);
   const bool weak = tracked < options.keyframe_tracked_ratio * reference_points && tracked > options.min_keyframe_tracked;
   return (timeout || mapper_idle) && weak;

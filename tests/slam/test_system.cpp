@@ -92,7 +92,7 @@ TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   CHECK(masked_rmse < 0.01 * masked.path_length);
-  // Measured: masked 0.000305, unmasked 0.00275 (89% lower), path 0.0355.
+  // Measured: masked 0.000261, unmasked 0.00163 (84% lower), path 0.0355.
   CHECK(masked_rmse <= 0.4 * unmasked_rmse);
 }
 

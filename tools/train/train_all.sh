@@ -2,12 +2,15 @@
 # Renders the training and held-out data with maskslam-synth, trains the three shipped models (and the
 # plain U-Net baseline), exports them to ONNX, scores them on held-out sequences and checks parity.
 #
-#   tools/train/train_all.sh [--synth PATH] [--data DIR] [--models DIR] [--quick]
+#   tools/train/train_all.sh [--synth PATH] [--data DIR] [--models DIR] [--only WORLD] [--folds-all] [--quick]
 #
-# --synth  maskslam-synth binary (default: $MASKSLAM_SYNTH or build/bin/maskslam-synth)
-# --data   where the rendered sequences and logs go (default: $MASKSLAM_TRAIN_DATA or /tmp/maskslam-train)
-# --models where the models and manifests go (default: models/ of the source tree)
-# --quick  checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
+# --synth     maskslam-synth binary (default: $MASKSLAM_SYNTH or build/bin/maskslam-synth)
+# --data      where the rendered sequences and logs go (default: $MASKSLAM_TRAIN_DATA or /tmp/maskslam-train)
+# --models    where the models and manifests go (default: models/ of the source tree)
+# --only      endoscope, driving or underwater: render and train that world's models only
+# --folds-all also trains TernausNet-16 on folds 1-3 of the 4-fold split (the shipped model is fold 0) into
+#             DATA/folds/, and prints the four folds' validation scores with their mean and std
+# --quick     checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
 # Two jobs run side by side with one torch thread each ($MASKSLAM_TRAIN_THREADS): on this shared 2-core
 # machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md).
 set -eu
@@ -17,33 +20,45 @@ synth=${MASKSLAM_SYNTH:-$root/build/bin/maskslam-synth}
 data=${MASKSLAM_TRAIN_DATA:-/tmp/maskslam-train}
 models=
 threads=${MASKSLAM_TRAIN_THREADS:-1}
+worlds="endoscope driving underwater"
+folds_all=no
 frames=40
 epochs_endoscope=10
 epochs_driving=12
-epochs_underwater=14
+epochs_underwater=32
 quick=no
+usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--quick]"
 while [ $# -gt 0 ]; do
   case $1 in
     --synth) synth=$2; shift 2 ;;
     --data) data=$2; shift 2 ;;
     --models) models=$2; shift 2 ;;
+    --only)
+      case ${2:-} in endoscope|driving|underwater) worlds=$2 ;; *) echo "$usage" >&2; exit 2 ;; esac
+      shift 2 ;;
+    --folds-all) folds_all=yes; shift ;;
     --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; shift ;;
-    *) echo "usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--quick]" >&2; exit 2 ;;
+    *) echo "$usage" >&2; exit 2 ;;
   esac
 done
 if [ -z "$models" ]; then
   if [ $quick = yes ]; then models=$data/models; else models=$root/models; fi
 fi
 [ -x "$synth" ] || { echo "$0: no maskslam-synth at $synth (build it or pass --synth)" >&2; exit 1; }
+wants() {  # world
+  case " $worlds " in *" $1 "*) return 0 ;; *) return 1 ;; esac
+}
 python=/usr/bin/python3
 train="nice -n 10 $python $root/tools/train/train.py"
-rm -rf "$data/endoscope" "$data/driving" "$data/underwater" "$data/logs"
+for world in $worlds; do rm -rf "${data:?}/$world"; done
+rm -rf "$data/logs"
 mkdir -p "$data/logs" "$models"
 start=$(date +%s)
 
 # Rendered at 320x256 (the loader area-resizes to each network's input). Per world: 8 training sequences
-# of 40 frames (4-fold cross-validation by sequence; fold 0's 2 sequences validate) with different seeds
-# and moving-object shares, and 2 held-out sequences with seeds used nowhere else.
+# of 40 frames (4-fold cross-validation by sequence; fold 0's sequences validate) with different seeds and
+# moving-object shares, and 2 held-out sequences with seeds used nowhere else. The underwater FCN8s
+# generalised better from 24 training sequences (the 8 shares three times, new seeds), see docs/training.md.
 train_fractions="0.10 0.15 0.20 0.25 0.30 0.35 0.40 0.45"
 test_fractions="0.30 0.20"
 render() {  # world seed dynamic-fraction
@@ -53,12 +68,18 @@ render() {  # world seed dynamic-fraction
 base_seed() {
   case $1 in endoscope) echo 100 ;; driving) echo 200 ;; underwater) echo 300 ;; esac
 }
-for world in endoscope driving underwater; do
-  seed=$(( $(base_seed $world) + 1 ))
-  for fraction in $train_fractions; do
-    render $world $seed "$fraction" &
-    if [ $(( seed % 2 )) -eq 0 ]; then wait; fi
-    seed=$((seed + 1))
+training_sequences() {
+  case $1 in underwater) echo 24 ;; *) echo 8 ;; esac
+}
+fraction_of() {  # 1-based training sequence index; the shares repeat after 8 sequences
+  echo $train_fractions | cut -d' ' -f$(( ($1 - 1) % 8 + 1 ))
+}
+for world in $worlds; do
+  i=1
+  while [ $i -le "$(training_sequences $world)" ]; do
+    render $world $(( $(base_seed $world) + i )) "$(fraction_of $i)" &
+    if [ $(( i % 2 )) -eq 0 ]; then wait; fi
+    i=$((i + 1))
   done
   seed=$(( $(base_seed $world) + 51 ))
   for fraction in $test_fractions; do
@@ -74,8 +95,11 @@ fi
 echo "rendered in $(( $(date +%s) - start )) s"
 
 recipe() {  # world
-  echo "maskslam-synth --world $1 --width 320 --height 256 --frames $frames: training seeds $(( $(base_seed $1) + 1 ))..$(( $(base_seed $1) + 8 ))" \
-    "with --dynamic-fraction $train_fractions, held-out seeds $(( $(base_seed $1) + 51 )), $(( $(base_seed $1) + 52 ))" \
+  count=$(training_sequences $1)
+  repeated=
+  [ "$count" -gt 8 ] && repeated=" (repeated for seeds $(( $(base_seed $1) + 9 ))..$(( $(base_seed $1) + count )))"
+  echo "maskslam-synth --world $1 --width 320 --height 256 --frames $frames: training seeds $(( $(base_seed $1) + 1 ))..$(( $(base_seed $1) + count ))" \
+    "with --dynamic-fraction $train_fractions$repeated, held-out seeds $(( $(base_seed $1) + 51 )), $(( $(base_seed $1) + 52 ))" \
     "with $test_fractions (all rendered by tools/train/train_all.sh)"
 }
 sequences() {  # world first-offset count
@@ -83,34 +107,63 @@ sequences() {  # world first-offset count
   while [ $i -lt "$3" ]; do echo "$data/$1/seed$(( $(base_seed $1) + $2 + i ))"; i=$((i + 1)); done
 }
 
-endoscope_lane() {
-  for arch in ternausnet16 unet; do
-    case $arch in ternausnet16) out=$models/endoscope_ternausnet16_small ;; unet) out=$data/endoscope_unet_small ;; esac
-    $train --arch $arch --width 0.125 --size 160x128 --labels binary --vertical-flip --epochs $epochs_endoscope --lr 1e-3 \
-      --train $(sequences endoscope 1 8) --test $(sequences endoscope 51 2) --threads "$threads" \
-      --data-recipe "$(recipe endoscope)" --out "$out"
+endoscope() {  # arch out [more train.py arguments]
+  arch=$1 out=$2
+  shift 2
+  $train --arch $arch --width 0.125 --size 160x128 --labels binary --vertical-flip --epochs $epochs_endoscope --lr 1e-3 \
+    --train $(sequences endoscope 1 "$(training_sequences endoscope)") --test $(sequences endoscope 51 2) --threads "$threads" \
+    --data-recipe "$(recipe endoscope)" --out "$out" "$@"
+}
+endoscope_folds() {
+  rm -rf "$data/folds"
+  mkdir -p "$data/folds"
+  for fold in 1 2 3; do
+    endoscope ternausnet16 "$data/folds/endoscope_ternausnet16_small_fold$fold" --fold $fold
   done
 }
-second_lane() {
+driving() {
   $train --arch icnet --width 0.5 --size 320x256 --labels driving_classes --epochs $epochs_driving --lr 1e-3 \
-    --train $(sequences driving 1 8) --test $(sequences driving 51 2) --threads "$threads" \
+    --train $(sequences driving 1 "$(training_sequences driving)") --test $(sequences driving 51 2) --threads "$threads" \
     --data-recipe "$(recipe driving)" --out "$models/driving_icnet_small"
-  $train --arch fcn8s --width 0.1875 --size 160x128 --labels binary --dropout 0 --epochs $epochs_underwater --lr 1e-4 \
-    --train $(sequences underwater 1 8) --test $(sequences underwater 51 2) --threads "$threads" \
+}
+underwater() {
+  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs $epochs_underwater --lr 1e-4 \
+    --train $(sequences underwater 1 "$(training_sequences underwater)") --test $(sequences underwater 51 2) --threads "$threads" \
     --data-recipe "$(recipe underwater)" --out "$models/underwater_fcn8s_small"
 }
-endoscope_lane > "$data/logs/endoscope.log" 2>&1 &
+# The FCN8s at 320x256 takes about as long as all the others together, so it has a lane of its own.
+first_lane() {
+  if wants endoscope; then
+    endoscope ternausnet16 "$models/endoscope_ternausnet16_small"
+    endoscope unet "$data/endoscope_unet_small"
+  fi
+  if wants driving; then driving; fi
+  if wants endoscope && [ $folds_all = yes ]; then endoscope_folds; fi
+}
+second_lane() {
+  if wants underwater; then underwater; fi
+}
+first_lane > "$data/logs/lane1.log" 2>&1 &
 lane_a=$!
-second_lane > "$data/logs/driving_underwater.log" 2>&1 &
+second_lane > "$data/logs/lane2.log" 2>&1 &
 lane_b=$!
 status=0
 wait $lane_a || status=1
 wait $lane_b || status=1
-grep -h -v -i warning "$data/logs/endoscope.log" "$data/logs/driving_underwater.log" | grep '^\[' || true
+grep -h -v -i warning "$data/logs/lane1.log" "$data/logs/lane2.log" | grep '^\[' || true
 [ $status -eq 0 ] || { echo "$0: a training job failed (logs in $data/logs)" >&2; exit 1; }
 
-$python "$root/tools/train/compare.py" "$models/endoscope_ternausnet16_small.json" "$data/endoscope_unet_small.json" \
-  --into "$models/endoscope_ternausnet16_small.json"
-$python "$root/tools/train/parity.py" "$models"/endoscope_ternausnet16_small.json \
-  "$models"/driving_icnet_small.json "$models"/underwater_fcn8s_small.json
+shipped=
+if wants endoscope; then
+  $python "$root/tools/train/compare.py" "$models/endoscope_ternausnet16_small.json" "$data/endoscope_unet_small.json" \
+    --into "$models/endoscope_ternausnet16_small.json"
+  shipped="$shipped $models/endoscope_ternausnet16_small.json"
+fi
+if wants driving; then shipped="$shipped $models/driving_icnet_small.json"; fi
+if wants underwater; then shipped="$shipped $models/underwater_fcn8s_small.json"; fi
+$python "$root/tools/train/parity.py" $shipped
+if wants endoscope && [ $folds_all = yes ]; then
+  $python "$root/tools/train/cross_validation.py" "$models/endoscope_ternausnet16_small.json" \
+    "$data"/folds/endoscope_ternausnet16_small_fold[123].json --json "$data/folds/endoscope_ternausnet16_small.json"
+fi
 echo "train_all.sh finished in $(( $(date +%s) - start )) s"

@@ -12,10 +12,13 @@
 /// from models/ unless --model names another file.
 ///
 /// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
-/// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json and trajectory.png (top
+/// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json, frames.csv (one row per frame:
+/// state, tracked points, timings, why it was not tracked) and trajectory.png (top
 /// view against ground truth when the dataset has it).
 
 #include <string>
+
+#include "maskslam/slam/system_config.hpp"
 
 namespace maskslam {
 
@@ -25,6 +28,8 @@ struct SlamAppDefaults {
   std::string segmenter = "gt";
   std::string rejector = "mask";
   std::string backend = "ceres";
+  /// The domain's settings; the command line and the camera settings file override their parts.
+  SystemConfig config;
 };
 
 /// Runs the program; returns the process exit code (0 ok, 1 failure such as InputError, 2 bad arguments).

@@ -18,6 +18,7 @@ struct TrackerOptions {
   /// Motion-model search radius = this x the keypoint's scale (doubled on a second attempt).
   float motion_model_radius = 15.0f;
   /// Local-map search radius = this x the predicted octave's scale (larger right after relocalisation).
+  /// ORB-SLAM uses 2.5; see driving_config for when that is better.
   float local_map_radius = 1.0f;
   float relocalised_local_map_radius = 5.0f;
   /// A pose is accepted with this many inlier matches after motion-only optimisation.
@@ -35,6 +36,9 @@ struct TrackerOptions {
   /// mapper is always idle, so without a spacing every weak frame would become a keyframe; ORB-SLAM's
   /// threaded mapper gets the same spacing from its own latency.
   int min_frames_between_keyframes = 3;
+  /// ... unless the frame tracks fewer than this fraction of the reference keyframe's points: then the map
+  /// is running out (a turn, a large occluder) and waiting for the spacing would lose track.
+  double urgent_keyframe_ratio = 0.75;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
 };
@@ -70,5 +74,16 @@ struct SystemConfig {
   /// Global bundle adjustment over the whole map when the run finishes.
   bool global_ba_at_finish = true;
 };
+
+/// Settings for road scenes. The car moves decimetres per frame along its view, so the depths of freshly
+/// triangulated points are uncertain and their projections miss by several pixels: ORB-SLAM's wider
+/// local-map search (2.5 x the scale) keeps them. On the 600-frame driving world (docs/slam.md) it cut the
+/// ATE from 0.195 to 0.134 m static and from 1.74 to 1.03 m with masked traffic; on the slow endoscope it
+/// tripled the masked ATE, hence not the default.
+inline SystemConfig driving_config() {
+  SystemConfig config;
+  config.tracker.local_map_radius = 2.5f;
+  return config;
+}
 
 }  // namespace maskslam

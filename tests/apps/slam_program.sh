@@ -1,0 +1,37 @@
+#!/bin/sh
+# A user's run of a SLAM program: render a short world, run endoscope_slam on it, and check every output
+# the program promises (one frames.csv row per frame, the report's frame count, most frames tracked), then
+# that a bad argument gives the usage text and exit code 2.
+#   slam_program.sh BIN_DIR WORK_DIR
+set -eu
+bin=$1
+work=$2
+fail() { echo "slam_program: $*" >&2; exit 1; }
+rm -rf "$work"
+mkdir -p "$work"
+"$bin/maskslam-synth" --world endoscope --frames 60 --width 320 --height 240 --seed 5 --out "$work/data" > /dev/null
+"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
+  --out "$work/run" > "$work/stdout"
+for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajectory.png; do
+  [ -s "$work/run/$file" ] || fail "no $file in the output directory"
+done
+header=$(head -1 "$work/run/frames.csv")
+[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason" ] ||
+  fail "frames.csv header: $header"
+rows=$(($(wc -l < "$work/run/frames.csv") - 1))
+[ "$rows" -eq 60 ] || fail "frames.csv has $rows rows for 60 frames"
+grep -q '"frames": 60,' "$work/run/report.json" || fail "report.json does not count 60 frames"
+tracked=$(grep -c '^[^,]*,ok,' "$work/run/frames.csv" || true)
+[ "$tracked" -ge 50 ] || fail "only $tracked of 60 frames tracked"
+keyframes=$(awk -F, 'NR > 1 { n += $6 } END { print n }' "$work/run/frames.csv")
+grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no keyframe count"
+[ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
+grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
+  fail "the first frame's row does not say why it is not tracked"
+set +e
+"$bin/endoscope_slam" --no-such-flag > /dev/null 2> "$work/usage"
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a bad argument exited with $code, expected 2"
+grep -qi "usage" "$work/usage" || fail "a bad argument printed no usage text"
+echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete"
