@@ -181,24 +181,32 @@ class UnderwaterModel : public SceneModel {
     }
   }
 
-  double height(double x, double y) const {
+  // The terrain grid cell around (x, y) (the grid repeats every kTerrainTile) and the position inside it,
+  // for the bilinear lookups of heights and normals.
+  struct TerrainCell {
+    const cv::Vec4f* r0;
+    const cv::Vec4f* r1;
+    int x0, x1;
+    double ax, ay;
+  };
+  TerrainCell terrain_cell(double x, double y) const {
     const double scale = kTerrainCells / kTerrainTile;
     const double gx = x * scale;
     const double gy = y * scale;
     const double fx = std::floor(gx);
     const double fy = std::floor(gy);
-    const double ax = gx - fx;
-    const double ay = gy - fy;
     const int mask = kTerrainCells - 1;
     const int x0 = static_cast<int>(static_cast<std::int64_t>(fx) & mask);
     const int y0 = static_cast<int>(static_cast<std::int64_t>(fy) & mask);
-    const int x1 = (x0 + 1) & mask;
-    const int y1 = (y0 + 1) & mask;
-    const auto* r0 = terrain_.ptr<cv::Vec4f>(y0);
-    const auto* r1 = terrain_.ptr<cv::Vec4f>(y1);
-    const double top = r0[x0][0] + ax * (r0[x1][0] - r0[x0][0]);
-    const double bottom = r1[x0][0] + ax * (r1[x1][0] - r1[x0][0]);
-    return top + ay * (bottom - top);
+    return {terrain_.ptr<cv::Vec4f>(y0), terrain_.ptr<cv::Vec4f>((y0 + 1) & mask), x0, (x0 + 1) & mask, gx - fx,
+            gy - fy};
+  }
+
+  double height(double x, double y) const {
+    const TerrainCell c = terrain_cell(x, y);
+    const double top = c.r0[c.x0][0] + c.ax * (c.r0[c.x1][0] - c.r0[c.x0][0]);
+    const double bottom = c.r1[c.x0][0] + c.ax * (c.r1[c.x1][0] - c.r1[c.x0][0]);
+    return top + c.ay * (bottom - top);
   }
 
   // Where the ray o + t d meets the bilinear patch of the grid cell under o + t_guess d, if it does within
@@ -251,22 +259,11 @@ class UnderwaterModel : public SceneModel {
 
   // Normals at the grid points (central differences), interpolated like the heights.
   Eigen::Vector3d height_normal(double x, double y) const {
-    const double scale = kTerrainCells / kTerrainTile;
-    const double gx = x * scale;
-    const double gy = y * scale;
-    const double fx = std::floor(gx);
-    const double fy = std::floor(gy);
-    const auto ax = static_cast<float>(gx - fx);
-    const auto ay = static_cast<float>(gy - fy);
-    const int mask = kTerrainCells - 1;
-    const int x0 = static_cast<int>(static_cast<std::int64_t>(fx) & mask);
-    const int y0 = static_cast<int>(static_cast<std::int64_t>(fy) & mask);
-    const int x1 = (x0 + 1) & mask;
-    const int y1 = (y0 + 1) & mask;
-    const auto* r0 = terrain_.ptr<cv::Vec4f>(y0);
-    const auto* r1 = terrain_.ptr<cv::Vec4f>(y1);
-    const cv::Vec4f top = r0[x0] + ax * (r0[x1] - r0[x0]);
-    const cv::Vec4f n = top + ay * (r1[x0] + ax * (r1[x1] - r1[x0]) - top);
+    const TerrainCell c = terrain_cell(x, y);
+    const auto ax = static_cast<float>(c.ax);
+    const auto ay = static_cast<float>(c.ay);
+    const cv::Vec4f top = c.r0[c.x0] + ax * (c.r0[c.x1] - c.r0[c.x0]);
+    const cv::Vec4f n = top + ay * (c.r1[c.x0] + ax * (c.r1[c.x1] - c.r1[c.x0]) - top);
     return Eigen::Vector3d(n[1], n[2], n[3]).normalized();
   }
 

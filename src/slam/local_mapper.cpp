@@ -83,9 +83,21 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
     const Eigen::Matrix3d E = hat(T_21.translation()) * T_21.rotation();
     const Eigen::Vector3d epipole = kf2.T_camera_world * c1;
 
-    std::vector<int> free2;
+    // kf2's unassociated keypoints with what the epipolar test needs of them, computed once per pair rather
+    // than once per keypoint of kf1. A keypoint next to the epipole has no depth information: ORB-SLAM never
+    // triangulates one for a monocular map.
+    struct Free {
+      int index;
+      Eigen::Vector2d x2;
+      double sigma;
+    };
+    std::vector<Free> free2;
     for (std::size_t j = 0; j < kf2.keypoints.size(); ++j) {
-      if (kf2.map_points[j] == kNoMapPoint || !map_.has_point(kf2.map_points[j])) free2.push_back(int(j));
+      if (kf2.map_points[j] != kNoMapPoint && map_.has_point(kf2.map_points[j])) continue;
+      const Free free{int(j), normalized_of(camera_, kf2.undistorted[j]),
+                      std::pow(scale_factor, kf2.keypoints[j].octave)};
+      if (epipole.z() > 0 && (free.x2 - epipole.hnormalized()).norm() * focal < 10.0 * free.sigma) continue;
+      free2.push_back(free);
     }
     // The geometric checks run on every candidate that would improve the match, not only on the final one:
     // under forward motion a repeated texture offers matches on the epipolar line behind the camera, and
@@ -124,19 +136,12 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
       const std::uint8_t* d1 = kf1.descriptors.ptr<std::uint8_t>(int(i));
       // Candidates in order of descriptor distance; the nearest that the geometry accepts wins.
       candidates.clear();
-      for (int j : free2) {
-        const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(j));
+      for (const Free& free : free2) {
+        const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(free.index));
         if (distance > detail::kStrictDistance) continue;
-        const Eigen::Vector2d x2 = normalized_of(camera_, kf2.undistorted[std::size_t(j)]);
-        const double sigma = std::pow(scale_factor, kf2.keypoints[std::size_t(j)].octave);
-        // A match next to the epipole has no depth information: ORB-SLAM rejects it for monocular maps.
-        if (epipole.z() > 0) {
-          const Eigen::Vector2d e = epipole.hnormalized();
-          if ((x2 - e).norm() * focal < 10.0 * sigma) continue;
-        }
-        const double epipolar_pixels = std::abs(line.dot(x2.homogeneous())) / line_norm * focal;
-        if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * sigma * sigma) continue;
-        candidates.emplace_back(distance, j);
+        const double epipolar_pixels = std::abs(line.dot(free.x2.homogeneous())) / line_norm * focal;
+        if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * free.sigma * free.sigma) continue;
+        candidates.emplace_back(distance, free.index);
       }
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const auto& a, const auto& b) { return a.first < b.first; });

@@ -210,6 +210,15 @@ void check_inlier_count(const Summary& summary, std::size_t observations) {
   CHECK(summary.inliers == std::size_t(std::count(summary.inlier.begin(), summary.inlier.end(), true)));
 }
 
+// What every bundle solve keeps, whatever the backend: the problem's layout, an inlier count that matches
+// its flags, and the fixed keyframes where they were.
+inline void check_bundle_contract(const BundleProblem& before, const BundleProblem& after,
+                                  const BundleSummary& summary) {
+  check_layout_kept(before, after);
+  check_inlier_count(summary, before.observations.size());
+  CHECK(moved_keyframes(before, after, true) == 0);
+}
+
 }  // namespace detail
 
 /// Motion-only optimisation: recovery of a perturbed pose, robustness, degenerate problems, repeatability.
@@ -328,9 +337,7 @@ void check_backend_bundle_conformance(const B& prototype) {
       perturb_bundle(scene.problem, 0.01, 0.05, 0.1, 99);
       const BundleProblem before = scene.problem;
       const BundleSummary summary = solve(global, scene.problem);
-      detail::check_layout_kept(before, scene.problem);
-      detail::check_inlier_count(summary, before.observations.size());
-      CHECK(detail::moved_keyframes(before, scene.problem, true) == 0);
+      detail::check_bundle_contract(before, scene.problem, summary);
       CHECK(detail::moved_points(before, scene.problem, true) == 0);
       if constexpr (kOptimizes) {
         CHECK(summary.usable);
@@ -359,9 +366,7 @@ void check_backend_bundle_conformance(const B& prototype) {
       const BundleProblem before = scene.problem;
       const double cost_before = detail::robust_cost(before);
       const BundleSummary summary = solve(global, scene.problem);
-      detail::check_layout_kept(before, scene.problem);
-      detail::check_inlier_count(summary, before.observations.size());
-      CHECK(detail::moved_keyframes(before, scene.problem, true) == 0);
+      detail::check_bundle_contract(before, scene.problem, summary);
       CHECK(detail::moved_points(before, scene.problem, true) == 0);
       if constexpr (kOptimizes) {
         REQUIRE(summary.usable);
@@ -423,9 +428,7 @@ void check_backend_bundle_conformance(const B& prototype) {
       const BundleProblem before = problem;
       BundleSummary summary;
       REQUIRE_NOTHROW(summary = solve(global, problem));
-      detail::check_layout_kept(before, problem);
-      detail::check_inlier_count(summary, before.observations.size());
-      CHECK(detail::moved_keyframes(before, problem, true) == 0);
+      detail::check_bundle_contract(before, problem, summary);
       CHECK(std::isnan(problem.points[2].p_world.x()));
       if constexpr (kOptimizes) {
         CHECK(summary.usable);
