@@ -108,6 +108,7 @@ void LocalMapper::triangulate_new_points(KeyFrameId current) {
       const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
       TriangulationChecks checks;
       checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
+      checks.max_parallax_cosine = options_.max_parallax_cosine;
       const std::optional<Eigen::Vector3d> p_world =
           triangulate_checked(kf1.T_camera_world, normalized_of(camera_, kf1.undistorted[i]), kf2.T_camera_world,
                               normalized_of(camera_, kf2.undistorted[j]), checks);

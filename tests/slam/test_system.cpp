@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <limits>
 #include <map>
 #include <opencv2/imgproc.hpp>
 
@@ -34,22 +35,25 @@ WorldOptions small_world(int frames, bool moving) {
   return options;
 }
 
-SystemConfig deterministic_config(const World& world) {
+SystemConfig deterministic_config(const World& world, int n_features = 600) {
   SystemConfig config;
   config.deterministic = true;
   config.fps = world.options().fps;
-  config.extractor.n_features = 600;
+  config.extractor.n_features = n_features;
   return config;
 }
 
 template <class R>
-RunSummary run(const std::string& kind, const WorldOptions& options) {
+RunSummary run(const std::string& kind, const WorldOptions& options, int n_features = 600,
+               std::size_t max_frames = std::numeric_limits<std::size_t>::max()) {
   const World world = make_world(kind, options);
-  System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world));
+  System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world, n_features));
   SyntheticSequence sequence(world);
   RunSummary summary;
   bool initialised = false;
-  while (auto frame = sequence.next()) {
+  while (summary.frames < max_frames) {
+    const auto frame = sequence.next();
+    if (!frame) break;
     const TrackResult result = slam.track(*frame);
     ++summary.frames;
     initialised = initialised || result.state == TrackingState::Ok;
@@ -61,6 +65,7 @@ RunSummary run(const std::string& kind, const WorldOptions& options) {
   slam.finish();
   summary.trajectory = slam.trajectory();
   summary.ground_truth = world.trajectory();
+  summary.ground_truth.resize(std::min(summary.ground_truth.size(), summary.frames));
   for (std::size_t i = 1; i < summary.ground_truth.size(); ++i) {
     summary.path_length += (summary.ground_truth[i].T_world_camera.translation() -
                             summary.ground_truth[i - 1].T_world_camera.translation())
@@ -92,8 +97,24 @@ TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   CHECK(masked_rmse < 0.01 * masked.path_length);
-  // Measured: masked 0.000261, unmasked 0.00163 (84% lower), path 0.0355.
+  // Measured: masked 0.000307, unmasked 0.00265 (88% lower), path 0.0355.
   CHECK(masked_rmse <= 0.4 * unmasked_rmse);
+}
+
+TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[system]") {
+  // The fish swim in a band across the middle of the image, so the mask leaves mostly the near seabed.
+  // Points triangulated there at low parallax once drove a runaway: the camera pitched about 0.5 degrees
+  // a frame and the trajectory shrank (ATE 0.138 on this path with ORB-SLAM's initialiser parallax).
+  // The first 150 frames of docs/slam.md's 600-frame world, at ORB-SLAM's own resolution and feature
+  // budget: at 600 features the runaway still wins.
+  WorldOptions options;
+  options.seed = 11;
+  const RunSummary masked = run<MaskRejector>("underwater", options, 1000, 150);
+  const double rmse = ate_rmse(masked);
+  INFO("ATE " << rmse << " over a path of " << masked.path_length);
+  CHECK(masked.tracked_after_init == masked.frames_after_init);
+  // Measured: 0.0116 over 2.48.
+  CHECK(rmse < 0.01 * masked.path_length);
 }
 
 TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {
@@ -121,6 +142,35 @@ TEST_CASE("System rejects malformed images with InputError", "[system]") {
   PinholeCamera broken = world.camera();
   broken.fx = -1;
   CHECK_THROWS_AS((System<NoSegmenter, NoRejector, CeresBackend>(broken, deterministic_config(world))), InputError);
+}
+
+TEST_CASE("System rejects an out-of-range configuration with InputError naming the setting", "[system]") {
+  const World world = make_world("endoscope", small_world(3, false));
+  using Slam = System<NoSegmenter, NoRejector, CeresBackend>;
+  const auto message_for = [&](auto&& change) {
+    SystemConfig config = deterministic_config(world);
+    change(config);
+    try {
+      Slam slam(world.camera(), config);
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  using Catch::Matchers::Contains;
+  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = std::nan(""); }),
+             Contains("mapper.max_parallax_cosine must be in (0, 1], got nan"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = 1.5; }),
+             Contains("mapper.max_parallax_cosine"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.min_pose_inliers = 3; }),
+             Contains("tracker.min_pose_inliers must be >= 4, got 3"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.keyframe_tracked_ratio = 0; }),
+             Contains("tracker.keyframe_tracked_ratio"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.fps = std::numeric_limits<double>::infinity(); }),
+             Contains("fps must be finite and > 0"));
+  CHECK(message_for([](SystemConfig&) {}) == "no error");
+  CHECK(message_for([](SystemConfig& c) { c = driving_config(); }) == "no error");
 }
 
 TEST_CASE("Blank and fully masked frames report a state instead of throwing, and tracking recovers", "[system]") {

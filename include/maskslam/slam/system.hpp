@@ -74,10 +74,11 @@ class System {
   using RejectorType = R;
   using BackendType = B;
 
-  /// Throws InputError when the camera fails PinholeCamera::validate() or the extractor options are invalid.
+  /// Throws InputError when the camera fails PinholeCamera::validate() or the configuration
+  /// SystemConfig::validate(), or the extractor options are invalid.
   System(const PinholeCamera& camera, const SystemConfig& config, S segmenter = {}, R rejector = {}, B backend = {})
       : camera_(validated(camera)),
-        config_(config),
+        config_(validated(config)),
         segmenter_(std::move(segmenter)),
         rejector_(std::move(rejector)),
         backend_(std::move(backend)),
@@ -200,6 +201,10 @@ class System {
   static const PinholeCamera& validated(const PinholeCamera& camera) {
     camera.validate();
     return camera;
+  }
+  static const SystemConfig& validated(const SystemConfig& config) {
+    config.validate();
+    return config;
   }
 
   cv::Mat extraction_mask(const cv::Mat& mask) const {

@@ -56,6 +56,12 @@ struct MapperOptions {
   double redundant_keyframe_ratio = 0.9;
   /// The new keyframe's baseline to a neighbour, over the neighbour's median depth, must exceed this.
   double min_baseline_depth_ratio = 0.01;
+  /// A new point's rays must meet at a cosine below this: 0.9998 (about 1.15 degrees) is ORB-SLAM2's
+  /// mapping threshold. A point triangulated with less inherits its keyframes' pose error in its depth,
+  /// amplified about as 1/parallax, and tracking against such points feeds that error back into the next
+  /// poses. Where a mask leaves little else (the underwater world's band of fish) that loop ran away: the
+  /// camera pitched 120 degrees in 300 frames at ORB-SLAM's initialiser threshold of 0.99998 (docs/slam.md).
+  double max_parallax_cosine = 0.9998;
 };
 
 /// Everything System needs besides the camera and the policies.
@@ -73,6 +79,10 @@ struct SystemConfig {
   bool deterministic = false;
   /// Global bundle adjustment over the whole map when the run finishes.
   bool global_ba_at_finish = true;
+
+  /// Throws InputError naming the first tracker, mapper or fps setting outside its range (a NaN included);
+  /// the extractor's options are checked by OrbExtractor. System calls it.
+  void validate() const;
 };
 
 /// Settings for road scenes. The car moves decimetres per frame along its view, so the depths of freshly
@@ -80,9 +90,13 @@ struct SystemConfig {
 /// local-map search (2.5 x the scale) keeps them. On the 600-frame driving world (docs/slam.md) it cut the
 /// ATE from 0.195 to 0.134 m static and from 1.74 to 1.03 m with masked traffic; on the slow endoscope it
 /// tripled the masked ATE, hence not the default.
+/// Looking along the direction of travel, most of a road scene is seen at low parallax, and the map needs
+/// those points to get through a turn: with the default 1.15 degrees the masked driving world lost track in
+/// its turn (35.8 m ATE), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
 inline SystemConfig driving_config() {
   SystemConfig config;
   config.tracker.local_map_radius = 2.5f;
+  config.mapper.max_parallax_cosine = 0.99998;
   return config;
 }
 

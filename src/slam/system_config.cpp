@@ -1,0 +1,64 @@
+#include "maskslam/slam/system_config.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "maskslam/error.hpp"
+
+namespace maskslam {
+namespace {
+
+// Written so that a NaN fails every range.
+template <class T>
+void require(bool ok, const char* name, T value, const char* range) {
+  if (ok) return;
+  std::ostringstream message;
+  message << "SystemConfig: " << name << " must be " << range << ", got " << value;
+  throw InputError(message.str());
+}
+
+}  // namespace
+
+void SystemConfig::validate() const {
+  const TrackerOptions& t = tracker;
+  require(t.init_min_keypoints >= 8, "tracker.init_min_keypoints", t.init_min_keypoints, ">= 8");
+  require(t.init_min_matches >= 8, "tracker.init_min_matches", t.init_min_matches, ">= 8");
+  require(t.init_search_radius > 0, "tracker.init_search_radius", t.init_search_radius, "> 0");
+  require(t.init_median_depth > 0 && std::isfinite(t.init_median_depth), "tracker.init_median_depth",
+          t.init_median_depth, "finite and > 0");
+  require(t.init_pixel_sigma > 0, "tracker.init_pixel_sigma", t.init_pixel_sigma, "> 0");
+  require(t.motion_model_radius > 0, "tracker.motion_model_radius", t.motion_model_radius, "> 0");
+  require(t.local_map_radius > 0, "tracker.local_map_radius", t.local_map_radius, "> 0");
+  require(t.relocalised_local_map_radius > 0, "tracker.relocalised_local_map_radius", t.relocalised_local_map_radius,
+          "> 0");
+  // P3P-RANSAC and the 6-dof pose need at least four points.
+  require(t.min_pose_inliers >= 4, "tracker.min_pose_inliers", t.min_pose_inliers, ">= 4");
+  require(t.min_local_map_inliers >= 4, "tracker.min_local_map_inliers", t.min_local_map_inliers, ">= 4");
+  require(t.min_relocalised_inliers >= 4, "tracker.min_relocalised_inliers", t.min_relocalised_inliers, ">= 4");
+  require(t.keyframe_tracked_ratio > 0 && t.keyframe_tracked_ratio <= 1, "tracker.keyframe_tracked_ratio",
+          t.keyframe_tracked_ratio, "in (0, 1]");
+  require(t.min_keyframe_tracked >= 0, "tracker.min_keyframe_tracked", t.min_keyframe_tracked, ">= 0");
+  require(t.max_frames_between_keyframes >= 0, "tracker.max_frames_between_keyframes", t.max_frames_between_keyframes,
+          ">= 0");
+  require(t.min_frames_between_keyframes >= 0, "tracker.min_frames_between_keyframes", t.min_frames_between_keyframes,
+          ">= 0");
+  require(t.urgent_keyframe_ratio >= 0 && t.urgent_keyframe_ratio <= 1, "tracker.urgent_keyframe_ratio",
+          t.urgent_keyframe_ratio, "in [0, 1]");
+  require(t.reset_when_lost_below_keyframes >= 0, "tracker.reset_when_lost_below_keyframes",
+          t.reset_when_lost_below_keyframes, ">= 0");
+
+  const MapperOptions& m = mapper;
+  require(m.triangulation_neighbours >= 1, "mapper.triangulation_neighbours", m.triangulation_neighbours, ">= 1");
+  require(m.fusion_neighbours >= 0, "mapper.fusion_neighbours", m.fusion_neighbours, ">= 0");
+  require(m.local_window >= 1, "mapper.local_window", m.local_window, ">= 1");
+  require(m.min_found_ratio >= 0 && m.min_found_ratio <= 1, "mapper.min_found_ratio", m.min_found_ratio, "in [0, 1]");
+  require(m.redundant_keyframe_ratio > 0 && m.redundant_keyframe_ratio <= 1, "mapper.redundant_keyframe_ratio",
+          m.redundant_keyframe_ratio, "in (0, 1]");
+  require(m.min_baseline_depth_ratio >= 0 && std::isfinite(m.min_baseline_depth_ratio),
+          "mapper.min_baseline_depth_ratio", m.min_baseline_depth_ratio, "finite and >= 0");
+  require(m.max_parallax_cosine > 0 && m.max_parallax_cosine <= 1, "mapper.max_parallax_cosine",
+          m.max_parallax_cosine, "in (0, 1]");
+  require(fps > 0 && std::isfinite(fps), "fps", fps, "finite and > 0");
+}
+
+}  // namespace maskslam
