@@ -6,6 +6,6 @@ int main(int argc, char** argv) {
                                  .segmenter = "endoscope",
                                  .rejector = "mask",
                                  .backend = "ceres",
-                                 .config = maskslam::SystemConfig{}},
+                                 .config = maskslam::endoscope_config()},
                                 argc, argv);
 }

@@ -100,4 +100,15 @@ inline SystemConfig driving_config() {
   return config;
 }
 
+/// Settings for endoscopy. The camera creeps (0.4 mm a frame on the endoscope world), so under the default
+/// 1.15-degree rule each keyframe adds few points, the map thins, and a keyframe falls due at nearly every
+/// frame the spacing allows: 40 keyframes in bench_tracking's 120 frames instead of 25, and 77 ms per frame
+/// with mapping inline. The masked ATE gained nothing from it (0.00045 against 0.000431 m on the 600-frame
+/// world, docs/slam.md), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
+inline SystemConfig endoscope_config() {
+  SystemConfig config;
+  config.mapper.max_parallax_cosine = 0.99998;
+  return config;
+}
+
 }  // namespace maskslam
