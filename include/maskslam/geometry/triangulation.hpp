@@ -74,10 +74,13 @@ inline double reprojection_error_sq(const SE3d& T_camera_world, const Eigen::Vec
 }
 
 /// Limits a freshly triangulated point must meet (squared errors in normalized units).
+/// ORB-SLAM's two-view initialiser accepts points whose rays meet at a cosine below this (about 0.36 degrees).
+inline constexpr double kInitialiserParallaxCosine = 0.99998;
+
 struct TriangulationChecks {
   double max_reprojection_error_sq = std::numeric_limits<double>::infinity();
-  /// Points whose parallax cosine is at or above this are rejected (0.99998 is ORB-SLAM's ~0.36 degrees).
-  double max_parallax_cosine = 0.99998;
+  /// Points whose parallax cosine is at or above this are rejected.
+  double max_parallax_cosine = kInitialiserParallaxCosine;
 };
 
 /// Two-view triangulation of normalized points that returns the point only when it lies in front of both

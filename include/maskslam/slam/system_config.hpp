@@ -1,6 +1,7 @@
 #pragma once
 
 #include "maskslam/features/orb_extractor.hpp"
+#include "maskslam/geometry/triangulation.hpp"
 
 namespace maskslam {
 
@@ -96,7 +97,7 @@ struct SystemConfig {
 inline SystemConfig driving_config() {
   SystemConfig config;
   config.tracker.local_map_radius = 2.5f;
-  config.mapper.max_parallax_cosine = 0.99998;
+  config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
   return config;
 }
 
@@ -107,7 +108,7 @@ inline SystemConfig driving_config() {
 /// world, docs/slam.md), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
 inline SystemConfig endoscope_config() {
   SystemConfig config;
-  config.mapper.max_parallax_cosine = 0.99998;
+  config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
   return config;
 }
 
