@@ -27,16 +27,25 @@ def main(argv):
             raise SystemExit(f"{path}: no validation scores (trained with --fold -1?)")
         folds.append({"manifest": path, "validation_sequences": validation["sequences"],
                       "images": validation["images"], **{s: validation[s] for s in SCORES}})
-    print("fold  validation sequences            images  IoU     Dice    pixel accuracy")
-    for i, fold in enumerate(folds):
-        print(f"{i:<5} {' '.join(fold['validation_sequences']):<31} {fold['images']:<7} "
-              + "  ".join(f"{fold[s]:.4f}" for s in SCORES))
     summary = {}
     if len(folds) > 1:
         for s in SCORES:
             values = [fold[s] for fold in folds]
             summary[s] = {"mean": statistics.mean(values), "std": statistics.stdev(values)}
-        print(f"{f'mean ± std ({len(folds)} folds)':<46}"
+    # Columns fit their widest entry: the underwater folds validate on six sequences, and a mean ± std
+    # cell is wider than a fold's score.
+    names = [" ".join(fold["validation_sequences"]) for fold in folds]
+    sequences_width = max(len("validation sequences"), *(len(n) for n in names))
+    score_width = len("0.0000 ± 0.0000") if summary else len("pixel accuracy")
+    headers = {"iou": "IoU", "dice": "Dice", "pixel_accuracy": "pixel accuracy"}
+    print(f"{'fold':<5} {'validation sequences':<{sequences_width}}  {'images':<6}  "
+          + "  ".join(f"{headers[s]:<{score_width}}" for s in SCORES).rstrip())
+    for i, (fold, sequences) in enumerate(zip(folds, names)):
+        print(f"{i:<5} {sequences:<{sequences_width}}  {fold['images']:<6}  "
+              + "  ".join(f"{fold[s]:<{score_width}.4f}" for s in SCORES).rstrip())
+    if summary:
+        label = f"mean ± std ({len(folds)} folds)"
+        print(f"{label:<{5 + 1 + sequences_width + 2 + 6}}  "
               + "  ".join(f"{summary[s]['mean']:.4f} ± {summary[s]['std']:.4f}" for s in SCORES))
     if args.json:
         with open(args.json, "w") as f:

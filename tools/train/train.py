@@ -10,7 +10,9 @@ Example (what train_all.sh runs for the endoscope model):
 """
 
 import argparse
+import hashlib
 import json
+import math
 import os
 import shlex
 import sys
@@ -18,7 +20,9 @@ import time
 
 import cv2
 import numpy as np
+import onnx
 import torch
+from onnx import numpy_helper
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -52,6 +56,8 @@ def parse_arguments(argv):
     p.add_argument("--epochs", type=int, required=True)
     p.add_argument("--batch", type=int, default=8)
     p.add_argument("--lr", type=float, default=1e-3, help="initial learning rate (cosine decay to 0)")
+    p.add_argument("--warmup-epochs", type=float, default=0.0,
+                   help="ramp the learning rate linearly from 0 over this many epochs, then the cosine decay")
     p.add_argument("--weight-decay", type=float, default=0.0)
     p.add_argument("--dropout", type=float, help="FCN8s only: dropout after fc6 and fc7 (FCN's default 0.5)")
     p.add_argument("--vertical-flip", action="store_true", help="also flip vertically (no 'up' in the domain)")
@@ -61,7 +67,36 @@ def parse_arguments(argv):
     p.add_argument("--out", required=True, help="output path prefix (…/name): writes name.onnx, name.json, …")
     p.add_argument("--data-recipe", default="", help="how the sequences were made, for the manifest")
     p.add_argument("--checkpoint", help="also save the trained torch state dict to this file")
+    p.add_argument("--init-from", help="start from these weights (a --checkpoint state dict or an ONNX file "
+                                       "written by train.py whose initialisers are all the parameters)")
     return p.parse_args(argv)
+
+
+def load_initial_weights(network, path):
+    """Loads every parameter from `path` and describes where they came from, for the manifest. An ONNX
+    file only qualifies when the exporter kept each parameter as an initialiser under its own name: true
+    without batch norm (FCN8s, U-Net, TernausNet-16), false where folding merged layers (ICNet), which the
+    strict load reports."""
+    if path.endswith(".onnx"):
+        state = {t.name: torch.from_numpy(numpy_helper.to_array(t).copy()) for t in onnx.load(path).graph.initializer}
+        state = {k: v for k, v in state.items() if k in network.state_dict()}
+    else:
+        state = torch.load(path, map_location="cpu")
+    try:
+        network.load_state_dict(state, strict=True)
+    except RuntimeError as error:
+        raise SystemExit(f"--init-from {path}: does not hold this network's parameters ({error})")
+    with open(path, "rb") as f:
+        origin = {"file": path, "sha256": hashlib.sha256(f.read()).hexdigest()}
+    manifest_path = os.path.splitext(path)[0] + ".json"
+    if os.path.exists(manifest_path):
+        with open(manifest_path) as f:
+            earlier = json.load(f)
+        # The file may be replaced by this run's output; its recipe keeps the chain reproducible.
+        origin.update({"command": earlier.get("command"), "epochs": earlier["training"]["epochs"],
+                       "final_loss": earlier["training"]["loss_per_epoch"][-1],
+                       "test_iou": earlier["evaluation"].get("test", {}).get("iou")})
+    return origin
 
 
 def load_all(folders, size, scheme, every):
@@ -73,11 +108,28 @@ def to_input(images, normalisation):
     return normalise(torch.from_numpy(images).permute(0, 3, 1, 2).float(), normalisation)
 
 
+def learning_rate_schedule(optimiser, steps, warmup_steps):
+    """Cosine decay to 0 over all steps, after an optional linear ramp. The ramp is for --init-from: a
+    fresh RMSProp divides the first gradients by a near-zero running square, so its first steps are ~10x
+    the rate in every weight; at 1e-4 that undid most of a trained FCN8s (training loss 0.094 -> 0.339
+    after one epoch)."""
+    if warmup_steps == 0:
+        return torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, steps)
+
+    def factor(step):
+        if step < warmup_steps:
+            return step / warmup_steps
+        # A ramp as long as the run (--quick: one epoch) leaves no decay steps; the final step() still asks.
+        return 0.5 * (1 + math.cos(math.pi * min(1.0, (step - warmup_steps) / max(1, steps - warmup_steps))))
+    return torch.optim.lr_scheduler.LambdaLR(optimiser, factor)
+
+
 def train(network, arch, images, labels, args, log):
     generator = torch.Generator().manual_seed(args.seed)
     optimiser = make_optimiser(arch.optimiser, network.parameters(), args.lr, args.weight_decay)
     steps_per_epoch = (len(images) + args.batch - 1) // args.batch
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, args.epochs * steps_per_epoch)
+    schedule = learning_rate_schedule(optimiser, args.epochs * steps_per_epoch,
+                                      round(args.warmup_epochs * steps_per_epoch))
     image_tensor = torch.from_numpy(images).permute(0, 3, 1, 2)
     label_tensor = torch.from_numpy(labels)
     losses = []
@@ -167,6 +219,7 @@ def main(argv):
         if not arch.has_vgg16_encoder:
             raise SystemExit(f"--vgg16-checkpoint: {args.arch} has no VGG16 encoder")
         network.encoder.load_torchvision(args.vgg16_checkpoint)
+    init_origin = load_initial_weights(network, args.init_from) if args.init_from else None
 
     if args.fold < 0:
         training, validation = sorted(args.train), []
@@ -227,10 +280,14 @@ def main(argv):
             "epochs": args.epochs, "batch": args.batch,
             **({} if args.dropout is None else {"dropout": args.dropout}),
             "optimiser": arch.optimiser, "learning_rate": args.lr,
-            "schedule": "cosine to 0 over all steps", "weight_decay": args.weight_decay,
+            "schedule": (f"linear from 0 over {args.warmup_epochs:g} epochs, then cosine to 0"
+                         if args.warmup_epochs else "cosine to 0 over all steps"),
+            "weight_decay": args.weight_decay,
             "augmentation": "h-flip" + (", v-flip" if args.vertical_flip else "") +
                             ", brightness/contrast/saturation x[0.8, 1.2], Gaussian noise sigma U[0, 6]",
-            "encoder_init": args.vgg16_checkpoint or "random (no ImageNet weights: trained from scratch)",
+            "encoder_init": ("every parameter from init_from" if init_origin else
+                             args.vgg16_checkpoint or "random (no ImageNet weights: trained from scratch)"),
+            **({} if init_origin is None else {"init_from": init_origin}),
             "seed": args.seed, "threads": args.threads, "loss_per_epoch": [round(v, 5) for v in losses],
             "seconds": round(training_seconds, 1),
         },

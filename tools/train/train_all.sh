@@ -2,14 +2,18 @@
 # Renders the training and held-out data with maskslam-synth, trains the three shipped models (and the
 # plain U-Net baseline), exports them to ONNX, scores them on held-out sequences and checks parity.
 #
-#   tools/train/train_all.sh [--synth PATH] [--data DIR] [--models DIR] [--only WORLD] [--folds-all] [--quick]
+#   tools/train/train_all.sh [--synth PATH] [--data DIR] [--models DIR] [--only WORLD] [--folds-all] [--folds-fcn8s]
+#                            [--quick]
 #
 # --synth     maskslam-synth binary (default: $MASKSLAM_SYNTH or build/bin/maskslam-synth)
 # --data      where the rendered sequences and logs go (default: $MASKSLAM_TRAIN_DATA or /tmp/maskslam-train)
 # --models    where the models and manifests go (default: models/ of the source tree)
 # --only      endoscope, driving or underwater: render and train that world's models only
-# --folds-all also trains TernausNet-16 on folds 1-3 of the 4-fold split (the shipped model is fold 0) into
-#             DATA/folds/, and prints the four folds' validation scores with their mean and std
+# --folds-all also trains TernausNet-16 and ICNet on folds 1-3 of the 4-fold split (the shipped models are
+#             fold 0) into DATA/folds/, and prints each network's four folds' validation scores with their
+#             mean and std
+# --folds-fcn8s also trains FCN8s on folds 1-3 the same way, both stages (after the shipped FCN8s, in its
+#             lane; about 3.8 hours more on one thread, so it is a separate option)
 # --quick     checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
 # Two jobs run side by side with one torch thread each ($MASKSLAM_TRAIN_THREADS): on this shared 2-core
 # machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md).
@@ -22,12 +26,13 @@ models=
 threads=${MASKSLAM_TRAIN_THREADS:-1}
 worlds="endoscope driving underwater"
 folds_all=no
+folds_fcn8s=no
 frames=40
 epochs_endoscope=10
 epochs_driving=12
 epochs_underwater=32
 quick=no
-usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--quick]"
+usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--folds-fcn8s] [--quick]"
 while [ $# -gt 0 ]; do
   case $1 in
     --synth) synth=$2; shift 2 ;;
@@ -37,6 +42,7 @@ while [ $# -gt 0 ]; do
       case ${2:-} in endoscope|driving|underwater) worlds=$2 ;; *) echo "$usage" >&2; exit 2 ;; esac
       shift 2 ;;
     --folds-all) folds_all=yes; shift ;;
+    --folds-fcn8s) folds_fcn8s=yes; shift ;;
     --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; shift ;;
     *) echo "$usage" >&2; exit 2 ;;
   esac
@@ -51,14 +57,15 @@ wants() {  # world
 python=/usr/bin/python3
 train="nice -n 10 $python $root/tools/train/train.py"
 for world in $worlds; do rm -rf "${data:?}/$world"; done
-rm -rf "$data/logs"
-mkdir -p "$data/logs" "$models"
+rm -rf "$data/logs" "$data/folds"
+mkdir -p "$data/logs" "$data/folds" "$models"
 start=$(date +%s)
 
 # Rendered at 320x256 (the loader area-resizes to each network's input). Per world: 8 training sequences
 # of 40 frames (4-fold cross-validation by sequence; fold 0's sequences validate) with different seeds and
 # moving-object shares, and 2 held-out sequences with seeds used nowhere else. The underwater FCN8s
-# generalised better from 24 training sequences (the 8 shares three times, new seeds), see docs/training.md.
+# generalised better from more training sequences (the 8 shares repeated, new seeds): it is trained on the
+# first 24, then trained on from those weights on all 36, see docs/training.md.
 train_fractions="0.10 0.15 0.20 0.25 0.30 0.35 0.40 0.45"
 test_fractions="0.30 0.20"
 render() {  # world seed dynamic-fraction
@@ -69,7 +76,7 @@ base_seed() {
   case $1 in endoscope) echo 100 ;; driving) echo 200 ;; underwater) echo 300 ;; esac
 }
 training_sequences() {
-  case $1 in underwater) echo 24 ;; *) echo 8 ;; esac
+  case $1 in underwater) echo 36 ;; *) echo 8 ;; esac
 }
 fraction_of() {  # 1-based training sequence index; the shares repeat after 8 sequences
   echo $train_fractions | cut -d' ' -f$(( ($1 - 1) % 8 + 1 ))
@@ -114,34 +121,55 @@ endoscope() {  # arch out [more train.py arguments]
     --train $(sequences endoscope 1 "$(training_sequences endoscope)") --test $(sequences endoscope 51 2) --threads "$threads" \
     --data-recipe "$(recipe endoscope)" --out "$out" "$@"
 }
-endoscope_folds() {
-  rm -rf "$data/folds"
-  mkdir -p "$data/folds"
-  for fold in 1 2 3; do
-    endoscope ternausnet16 "$data/folds/endoscope_ternausnet16_small_fold$fold" --fold $fold
-  done
-}
-driving() {
+driving() {  # out [more train.py arguments]
+  out=$1
+  shift
   $train --arch icnet --width 0.5 --size 320x256 --labels driving_classes --epochs $epochs_driving --lr 1e-3 \
     --train $(sequences driving 1 "$(training_sequences driving)") --test $(sequences driving 51 2) --threads "$threads" \
-    --data-recipe "$(recipe driving)" --out "$models/driving_icnet_small"
+    --data-recipe "$(recipe driving)" --out "$out" "$@"
 }
-underwater() {
-  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs $epochs_underwater --lr 1e-4 \
-    --train $(sequences underwater 1 "$(training_sequences underwater)") --test $(sequences underwater 51 2) --threads "$threads" \
-    --data-recipe "$(recipe underwater)" --out "$models/underwater_fcn8s_small"
+underwater() {  # out training-sequences learning-rate [more train.py arguments]
+  out=$1 used=$2 rate=$3
+  shift 3
+  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs $epochs_underwater --lr "$rate" \
+    --train $(sequences underwater 1 "$used") --test $(sequences underwater 51 2) --threads "$threads" \
+    --data-recipe "$(recipe underwater)" --out "$out" "$@"
 }
-# The FCN8s at 320x256 takes about as long as all the others together, so it has a lane of its own.
+# Two stages: from scratch on the first 24 sequences, then on all 36 from those weights at half the rate,
+# warmed up (a fresh RMSProp's first steps are ~10x the rate and undid the first stage otherwise). Sorted,
+# the first 24 keep their fold positions among the 36, so each stage validates on the same quarter.
+underwater_stages() {  # out first-stage-out [more train.py arguments]
+  # Not out/first: sh functions share one scope, and underwater() sets out.
+  second_stage=$1 first_stage=$2
+  shift 2
+  underwater "$first_stage" 24 1e-4 "$@"
+  underwater "$second_stage" "$(training_sequences underwater)" 5e-5 --warmup-epochs 1 --init-from "$first_stage.onnx" "$@"
+}
+# Folds 1-3: each shipped command (same data, width, input, epochs, optimiser, seed) with --fold k.
+endoscope_folds() {
+  for fold in 1 2 3; do endoscope ternausnet16 "$data/folds/endoscope_ternausnet16_small_fold$fold" --fold $fold; done
+}
+driving_folds() {
+  for fold in 1 2 3; do driving "$data/folds/driving_icnet_small_fold$fold" --fold $fold; done
+}
+underwater_folds() {
+  for fold in 1 2 3; do
+    underwater_stages "$data/folds/underwater_fcn8s_small_fold$fold" "$data/folds/underwater_fcn8s_24seq_fold$fold" --fold $fold
+  done
+}
+# The two FCN8s stages at 320x256 take longer than all the others together, so they have a lane of their own.
 first_lane() {
   if wants endoscope; then
     endoscope ternausnet16 "$models/endoscope_ternausnet16_small"
     endoscope unet "$data/endoscope_unet_small"
   fi
-  if wants driving; then driving; fi
+  if wants driving; then driving "$models/driving_icnet_small"; fi
   if wants endoscope && [ $folds_all = yes ]; then endoscope_folds; fi
+  if wants driving && [ $folds_all = yes ]; then driving_folds; fi
 }
 second_lane() {
-  if wants underwater; then underwater; fi
+  if wants underwater; then underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq"; fi
+  if wants underwater && [ $folds_fcn8s = yes ]; then underwater_folds; fi
 }
 first_lane > "$data/logs/lane1.log" 2>&1 &
 lane_a=$!
@@ -162,8 +190,11 @@ fi
 if wants driving; then shipped="$shipped $models/driving_icnet_small.json"; fi
 if wants underwater; then shipped="$shipped $models/underwater_fcn8s_small.json"; fi
 $python "$root/tools/train/parity.py" $shipped
-if wants endoscope && [ $folds_all = yes ]; then
-  $python "$root/tools/train/cross_validation.py" "$models/endoscope_ternausnet16_small.json" \
-    "$data"/folds/endoscope_ternausnet16_small_fold[123].json --json "$data/folds/endoscope_ternausnet16_small.json"
-fi
+cross_validate() {  # shipped model name
+  $python "$root/tools/train/cross_validation.py" "$models/$1.json" "$data/folds/$1"_fold[123].json \
+    --json "$data/folds/$1.json"
+}
+if wants endoscope && [ $folds_all = yes ]; then cross_validate endoscope_ternausnet16_small; fi
+if wants driving && [ $folds_all = yes ]; then cross_validate driving_icnet_small; fi
+if wants underwater && [ $folds_fcn8s = yes ]; then cross_validate underwater_fcn8s_small; fi
 echo "train_all.sh finished in $(( $(date +%s) - start )) s"
