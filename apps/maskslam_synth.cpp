@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "maskslam/error.hpp"
+#include "maskslam/io/command_line.hpp"
 #include "maskslam/sim/tum_writer.hpp"
 #include "maskslam/sim/world.hpp"
 
@@ -23,24 +24,6 @@ constexpr const char* kUsage =
     "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
     "--motion-blur: average five instants over the exposure (X of the frame interval, default 0.5).\n"
     "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
-
-double parse_number(const std::string& flag, const std::string& value) {
-  std::size_t used = 0;
-  double number = 0;
-  try {
-    number = std::stod(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != value.size()) throw maskslam::InputError(flag + ": '" + value + "' is not a number");
-  return number;
-}
-
-int parse_integer(const std::string& flag, const std::string& value) {
-  const double number = parse_number(flag, value);
-  if (number != static_cast<int>(number)) throw maskslam::InputError(flag + ": '" + value + "' is not an integer");
-  return static_cast<int>(number);
-}
 
 }  // namespace
 
@@ -77,7 +60,7 @@ int main(int argc, char** argv) {
       }
       if (flag == "--preview") {
         if (i + 2 >= argc) throw maskslam::InputError("--preview needs a frame index and a PNG path");
-        preview_frame = parse_integer(flag, argv[++i]);
+        preview_frame = maskslam::parse_integer(flag, argv[++i]);
         preview_path = argv[++i];
         continue;
       }
@@ -85,22 +68,22 @@ int main(int argc, char** argv) {
       const std::string value = argv[++i];
       if (flag == "--world") world_name = value;
       else if (flag == "--out") out = value;
-      else if (flag == "--frames") options.frames = parse_integer(flag, value), frames_given = true;
+      else if (flag == "--frames") options.frames = maskslam::parse_integer(flag, value), frames_given = true;
       else if (flag == "--seed") {
-        const double seed = parse_number(flag, value);
+        const double seed = maskslam::parse_number(flag, value);
         if (seed < 0 || seed != static_cast<double>(static_cast<std::uint64_t>(seed)))
           throw maskslam::InputError("--seed: '" + value + "' is not a non-negative integer");
         options.seed = static_cast<std::uint64_t>(seed);
         seed_given = true;
-      } else if (flag == "--width") options.width = parse_integer(flag, value);
-      else if (flag == "--height") options.height = parse_integer(flag, value);
-      else if (flag == "--fps") options.fps = parse_number(flag, value);
-      else if (flag == "--dynamic-fraction") options.dynamic_fraction = parse_number(flag, value);
-      else if (flag == "--objects") options.object_count = parse_integer(flag, value);
-      else if (flag == "--object-speed") options.object_speed = parse_number(flag, value);
-      else if (flag == "--object-size") options.object_size = parse_number(flag, value);
-      else if (flag == "--noise") options.noise_sigma = parse_number(flag, value);
-      else if (flag == "--exposure") options.exposure = parse_number(flag, value);
+      } else if (flag == "--width") options.width = maskslam::parse_integer(flag, value);
+      else if (flag == "--height") options.height = maskslam::parse_integer(flag, value);
+      else if (flag == "--fps") options.fps = maskslam::parse_number(flag, value);
+      else if (flag == "--dynamic-fraction") options.dynamic_fraction = maskslam::parse_number(flag, value);
+      else if (flag == "--objects") options.object_count = maskslam::parse_integer(flag, value);
+      else if (flag == "--object-speed") options.object_speed = maskslam::parse_number(flag, value);
+      else if (flag == "--object-size") options.object_size = maskslam::parse_number(flag, value);
+      else if (flag == "--noise") options.noise_sigma = maskslam::parse_number(flag, value);
+      else if (flag == "--exposure") options.exposure = maskslam::parse_number(flag, value);
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;

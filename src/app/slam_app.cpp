@@ -48,6 +48,7 @@ struct Arguments {
   std::string rejector;
   std::string backend;
   std::string out;
+  std::string vocabulary;
   bool deterministic = false;
   bool quiet = false;
   long max_frames = -1;
@@ -64,7 +65,8 @@ void print_usage(const std::string& program, std::ostream& out) {
       << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
          "       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]\n"
          "       [--rejector none|mask|epipolar|mask+epipolar] [--mask-dilation PIXELS]\n"
-         "       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR\n";
+         "       [--backend ceres|none] [--vocabulary FILE] [--deterministic] [--max-frames N] [--quiet]\n"
+         "       --out OUTDIR\n";
 }
 
 long count(const std::string& option, const std::string& text) {
@@ -95,6 +97,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--rejector") a.rejector = value(i);
     else if (arg == "--backend") a.backend = value(i);
     else if (arg == "--out") a.out = value(i);
+    else if (arg == "--vocabulary") a.vocabulary = value(i);
     else if (arg == "--deterministic") a.deterministic = true;
     else if (arg == "--quiet") a.quiet = true;
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
@@ -235,6 +238,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
         std::optional<SequenceFrame> first, S segmenter) {
   SystemConfig config = defaults.config;
   config.deterministic = a.deterministic;
+  config.vocabulary_path = a.vocabulary;
   config.fps = settings.fps;
   config.extractor.n_features = settings.orb.n_features;
   config.extractor.scale_factor = settings.orb.scale_factor;

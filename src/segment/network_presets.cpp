@@ -9,16 +9,6 @@
 namespace maskslam {
 namespace {
 
-// Without a MASKSLAM_MODEL_DIR definition from the build, the models are those of the source tree this
-// file was compiled from: <source>/src/segment/network_presets.cpp -> <source>/models.
-std::filesystem::path built_in_model_directory() {
-#ifdef MASKSLAM_MODEL_DIR
-  return std::filesystem::path(MASKSLAM_MODEL_DIR);
-#else
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models";
-#endif
-}
-
 std::string model_or_default(const std::string& model_path, const char* file_name) {
   return model_path.empty() ? default_model_path(file_name) : model_path;
 }
@@ -37,23 +27,6 @@ std::vector<int> integers(const cv::FileNode& node) {
 
 std::vector<int> cityscapes::movable_classes() {
   return {kPerson, kRider, kCar, kTruck, kBus, kTrain, kMotorcycle, kBicycle};
-}
-
-std::filesystem::path model_directory() {
-  const char* override_directory = std::getenv("MASKSLAM_MODEL_DIR");
-  if (override_directory != nullptr && *override_directory != '\0') return override_directory;
-  return built_in_model_directory();
-}
-
-std::string default_model_path(const std::string& file_name) {
-  const std::filesystem::path path = model_directory() / file_name;
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) {
-    throw InputError("default network model not found; set MASKSLAM_MODEL_DIR to the folder holding " + file_name +
-                         ", or give the model file explicitly (--model FILE, Options::model_path)",
-                     path.string());
-  }
-  return path.string();
 }
 
 OnnxSegmenter::Options with_manifest(OnnxSegmenter::Options options) {

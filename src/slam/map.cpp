@@ -32,7 +32,8 @@ std::vector<KeyFrameId> sorted_by_weight(const std::map<KeyFrameId, int>& edges,
 
 }  // namespace
 
-Map::Map(double scale_factor, int n_levels) : scale_factor_(scale_factor), n_levels_(n_levels) {
+Map::Map(double scale_factor, int n_levels, const Vocabulary* vocabulary)
+    : vocabulary_(vocabulary), scale_factor_(scale_factor), n_levels_(n_levels) {
   if (!(scale_factor > 1.0) || n_levels < 1) {
     throw InputError("Map: scale_factor must exceed 1 and n_levels be positive, got " + std::to_string(scale_factor) +
                      " and " + std::to_string(n_levels));
@@ -52,6 +53,10 @@ KeyFrameId Map::add_keyframe(KeyFrame keyframe) {
   }
   const KeyFrameId id = next_keyframe_id_++;
   keyframe.id = id;
+  if (vocabulary_ != nullptr) {
+    keyframe.bow = vocabulary_->transform(keyframe.descriptors);
+    database_.add(id, keyframe.bow);
+  }
   KeyFrame& stored = keyframes_.emplace(id, std::move(keyframe)).first->second;
   for (std::size_t i = 0; i < n; ++i) {
     const MapPointId point_id = stored.map_points[i];
@@ -148,6 +153,7 @@ void Map::replace_map_point(MapPointId old_point, MapPointId new_point) {
 
 void Map::erase_keyframe(KeyFrameId keyframe_id) {
   KeyFrame& kf = keyframe(keyframe_id);
+  database_.erase(keyframe_id);
   for (const auto& [other, weight] : kf.covisibility) {
     if (has_keyframe(other)) keyframe(other).covisibility.erase(keyframe_id);
   }
@@ -313,6 +319,7 @@ void Map::clear() {
   // Ids keep counting, so an id held from before the reset can never name a new keyframe or point.
   keyframes_.clear();
   points_.clear();
+  database_.clear();
 }
 
 }  // namespace maskslam

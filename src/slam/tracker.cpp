@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <set>
 
 #include "map_bundle.hpp"
+#include "maskslam/error.hpp"
 #include "maskslam/geometry/pnp.hpp"
 #include "maskslam/geometry/two_view.hpp"
 #include "projection.hpp"
@@ -21,10 +21,15 @@ constexpr int kGuidedDistance = 100;
 constexpr std::size_t kMaxLocalKeyframes = 80;
 constexpr std::size_t kLocalNeighbours = 10;
 
+// A relocalisation candidate speaks for itself and this many of its most covisible keyframes (ORB-SLAM).
+constexpr std::size_t kPlaceGroupSize = 10;
+
 }  // namespace
 
 Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend)
-    : map_(map), camera_(camera), config_(config), backend_(backend) {}
+    : map_(map), camera_(camera), config_(config), backend_(backend) {
+  if (map_.vocabulary() == nullptr) throw InputError("Tracker: the map has no vocabulary to relocalise with");
+}
 
 double Tracker::scale(int octave) const { return std::pow(map_.scale_factor(), octave); }
 
@@ -60,7 +65,11 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   if (state_ == TrackingState::Ok) {
     if (velocity_ && frame.index > last_relocalization_frame_ + 1) tracked = track_with_motion_model(frame);
     if (!tracked) tracked = track_reference_keyframe(frame);
-    if (!tracked) result.reason = "neither the motion model nor the reference keyframe gave a pose";
+    // Right after a relocalisation there is no velocity, and the reference keyframe may be an old one seen
+    // from elsewhere: on the 3,000-frame driving run about half the relocalisations were followed by a lost
+    // frame that the next frame's relocalisation recovered. Relocalising at once keeps that frame.
+    if (!tracked) relocalized = tracked = relocalize(frame);
+    if (!tracked) result.reason = "neither the motion model, the reference keyframe nor relocalisation gave a pose";
   } else {
     relocalized = tracked = relocalize(frame);
     if (!tracked) result.reason = "relocalisation found no keyframe that explains the frame";
@@ -355,22 +364,28 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
     }
   }
 
-  std::set<MapPointId> already;
+  // Sorted vectors rather than std::set: 80 local keyframes hold tens of thousands of point references, and
+  // the ascending order keeps the search order (and so the result) of the set.
+  std::vector<MapPointId> already;
   for (MapPointId point : frame.map_points) {
     if (point != kNoMapPoint && map_.has_point(point)) {
-      already.insert(point);
+      already.push_back(point);
       ++map_.point(point).visible;
     }
   }
-  std::set<MapPointId> candidates;
+  std::sort(already.begin(), already.end());
+  std::vector<MapPointId> referenced;
   for (KeyFrameId keyframe : local) {
     for (MapPointId point : map_.keyframe(keyframe).map_points) {
-      if (point != kNoMapPoint && !already.count(point) && map_.has_point(point)) candidates.insert(point);
+      if (point != kNoMapPoint) referenced.push_back(point);
     }
   }
+  std::sort(referenced.begin(), referenced.end());
+  referenced.erase(std::unique(referenced.begin(), referenced.end()), referenced.end());
   std::vector<ProjectedPoint> projected;
   std::vector<MapPointId> points;
-  for (MapPointId point : candidates) {
+  for (MapPointId point : referenced) {
+    if (std::binary_search(already.begin(), already.end(), point) || !map_.has_point(point)) continue;
     MapPoint& p = map_.point(point);
     const auto search = detail::project_for_search(map_, p, frame.T_camera_world, camera_, radius_factor);
     if (!search) continue;
@@ -415,35 +430,15 @@ bool Tracker::relocalize(Frame& frame) {
     }
     return candidate;
   };
-  // Matching every keyframe in full cost 340 ms per lost frame with 66 keyframes, so a coarse pass with
-  // the frame's strongest keypoints ranks the keyframes and only the best few are matched in full.
-  constexpr std::size_t kCoarseKeypoints = 200;
+  // Scanning every keyframe for matches cost 185 ms per lost frame with 500 keyframes (docs/performance.md),
+  // so the keyframe database proposes the places that share the frame's words, and only those are matched.
+  const BowVector bow = map_.vocabulary()->transform(frame.descriptors);
+  const std::vector<PlaceCandidate> places = map_.database().relocalisation_candidates(
+      bow, [&](KeyFrameId id) { return map_.best_covisible(id, kPlaceGroupSize); });
   constexpr std::size_t kFullyMatched = 10;
-  std::vector<std::size_t> strongest(frame.size());
-  std::iota(strongest.begin(), strongest.end(), std::size_t{0});
-  const std::size_t coarse_size = std::min(kCoarseKeypoints, strongest.size());
-  std::partial_sort(strongest.begin(), strongest.begin() + std::ptrdiff_t(coarse_size), strongest.end(),
-                    [&](std::size_t a, std::size_t b) {
-                      return frame.keypoints[a].response != frame.keypoints[b].response
-                                 ? frame.keypoints[a].response > frame.keypoints[b].response
-                                 : a < b;
-                    });
-  std::vector<cv::KeyPoint> coarse_keypoints;
-  cv::Mat coarse_descriptors;
-  for (std::size_t k = 0; k < coarse_size; ++k) {
-    coarse_keypoints.push_back(frame.keypoints[strongest[k]]);
-    coarse_descriptors.push_back(frame.descriptors.row(int(strongest[k])));
-  }
-  const FeatureView coarse(coarse_keypoints, coarse_descriptors);
-  std::vector<std::pair<std::size_t, KeyFrameId>> ranked;
-  for (const auto& [id, keyframe] : map_.keyframes()) {
-    ranked.emplace_back(matches_with_points(keyframe, coarse).with_points, id);
-  }
-  std::sort(ranked.begin(), ranked.end(),
-            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
   std::vector<Candidate> candidates;
-  for (std::size_t k = 0; k < ranked.size() && k < kFullyMatched && ranked[k].first > 0; ++k) {
-    Candidate candidate = matches_with_points(map_.keyframe(ranked[k].second), frame.features());
+  for (std::size_t k = 0; k < places.size() && k < kFullyMatched; ++k) {
+    Candidate candidate = matches_with_points(map_.keyframe(places[k].keyframe), frame.features());
     if (candidate.with_points >= 15) candidates.push_back(std::move(candidate));
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {

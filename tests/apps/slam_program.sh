@@ -28,6 +28,18 @@ grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no ke
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"
+# A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.
+"$bin/maskslam-vocab" --synthetic-frames 2 --depth 2 --out "$work/vocabulary.bin" > /dev/null
+"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --deterministic --quiet \
+  --max-frames 20 --out "$work/run_vocabulary" > /dev/null
+[ -s "$work/run_vocabulary/trajectory.txt" ] || fail "no trajectory with --vocabulary"
+set +e
+"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/no_such_vocabulary.bin" --out "$work/bad" \
+  > /dev/null 2> "$work/bad_vocabulary"
+code=$?
+set -e
+[ "$code" -ne 0 ] || fail "a missing vocabulary file exited with 0"
+grep -q "no_such_vocabulary.bin" "$work/bad_vocabulary" || fail "a missing vocabulary file was not named"
 set +e
 "$bin/endoscope_slam" --no-such-flag > /dev/null 2> "$work/usage"
 code=$?

@@ -333,7 +333,7 @@ TEST_CASE("Network presets match the seeds' networks and find default models", "
   const ScopedModelDirectory scoped(directory);
   CHECK(model_directory() == directory);
   CHECK_THAT(load_error([] { ternausnet16_options(); }),
-             Catch::Contains("default network model not found") && Catch::Contains("MASKSLAM_MODEL_DIR"));
+             Catch::Contains("default model file not found") && Catch::Contains("MASKSLAM_MODEL_DIR"));
   CHECK_THAT(load_error([] { DrivingSegmenter segmenter; }), Catch::Contains("driving_icnet_small.onnx"));
 
   // Stand-ins under the default names: a 1-logit model fits TernausNet-16, a 4-class one does not fit ICNet.

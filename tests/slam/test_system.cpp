@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <limits>
 #include <map>
@@ -35,8 +36,7 @@ WorldOptions small_world(int frames, bool moving) {
   return options;
 }
 
-SystemConfig deterministic_config(const World& world, int n_features = 600) {
-  SystemConfig config;
+SystemConfig deterministic_config(const World& world, int n_features = 600, SystemConfig config = {}) {
   config.deterministic = true;
   config.fps = world.options().fps;
   config.extractor.n_features = n_features;
@@ -45,9 +45,9 @@ SystemConfig deterministic_config(const World& world, int n_features = 600) {
 
 template <class R>
 RunSummary run(const std::string& kind, const WorldOptions& options, int n_features = 600,
-               std::size_t max_frames = std::numeric_limits<std::size_t>::max()) {
+               std::size_t max_frames = std::numeric_limits<std::size_t>::max(), const SystemConfig& preset = {}) {
   const World world = make_world(kind, options);
-  System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world, n_features));
+  System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world, n_features, preset));
   SyntheticSequence sequence(world);
   RunSummary summary;
   bool initialised = false;
@@ -117,6 +117,23 @@ TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[sys
   CHECK(rmse < 0.01 * masked.path_length);
 }
 
+TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the traffic alone drags it away", "[system]") {
+  const WorldOptions options = small_world(150, true);
+  const std::size_t all_frames = std::numeric_limits<std::size_t>::max();
+  const RunSummary masked = run<MaskRejector>("driving", options, 600, all_frames, driving_config());
+  const RunSummary unmasked = run<NoRejector>("driving", options, 600, all_frames, driving_config());
+  const double masked_rmse = ate_rmse(masked);
+  const double unmasked_rmse = ate_rmse(unmasked);
+  INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
+  INFO("masked: tracked " << masked.tracked_after_init << " of " << masked.frames_after_init);
+  CHECK(masked.frames_after_init >= 140);
+  CHECK(masked.tracked_after_init == masked.frames_after_init);
+  // Measured: masked 0.473 (96 % lower), unmasked 11.1, path 44.7. At 320x240 even the static
+  // world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is 2 %, not the 1 % of 640x480.
+  CHECK(masked_rmse < 0.02 * masked.path_length);
+  CHECK(masked_rmse <= 0.2 * unmasked_rmse);
+}
+
 TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {
   const WorldOptions options = small_world(40, true);
   const RunSummary a = run<MaskRejector>("endoscope", options);
@@ -144,7 +161,7 @@ TEST_CASE("System rejects malformed images with InputError", "[system]") {
   CHECK_THROWS_AS((System<NoSegmenter, NoRejector, CeresBackend>(broken, deterministic_config(world))), InputError);
 }
 
-TEST_CASE("System rejects an out-of-range configuration with InputError naming the setting", "[system]") {
+TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary with InputError naming it", "[system]") {
   const World world = make_world("endoscope", small_world(3, false));
   using Slam = System<NoSegmenter, NoRejector, CeresBackend>;
   const auto message_for = [&](auto&& change) {
@@ -169,6 +186,8 @@ TEST_CASE("System rejects an out-of-range configuration with InputError naming t
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.fps = std::numeric_limits<double>::infinity(); }),
              Contains("fps must be finite and > 0"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.vocabulary_path = "/nonexistent/orb_vocabulary.bin"; }),
+             Contains("cannot open the vocabulary file") && Contains("/nonexistent/orb_vocabulary.bin"));
   CHECK(message_for([](SystemConfig&) {}) == "no error");
   CHECK(message_for([](SystemConfig& c) { c = driving_config(); }) == "no error");
 }
@@ -204,4 +223,39 @@ TEST_CASE("Blank and fully masked frames report a state instead of throwing, and
   for (int i = 43; i < 70; ++i) recovered += results[i].state == TrackingState::Ok;
   CHECK(recovered >= 20);
   CHECK(results[69].state == TrackingState::Ok);
+}
+
+TEST_CASE("A kidnapped camera relocalises against the keyframes of a place it left long ago", "[system]") {
+  // 70 frames along the path, a black frame, then the camera is back at frames 15..40: only relocalisation
+  // through the keyframe database can find that place, the motion model points 30 to 55 frames ahead.
+  const World world = make_world("endoscope", small_world(90, false));
+  System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
+  Trajectory ground_truth;
+  const auto track = [&](int index, double timestamp) {
+    const RenderedFrame frame = world.render(index);
+    ground_truth.push_back({timestamp, frame.T_world_camera});
+    return slam.track(frame.image, timestamp, &frame.mask).state;
+  };
+  for (int i = 0; i < 70; ++i) track(i, world.timestamp(i));
+  const double black_time = world.timestamp(70);
+  const cv::Mat black(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat nothing_masked(240, 320, CV_8UC1, cv::Scalar(0));
+  const TrackResult lost = slam.track(black, black_time, &nothing_masked);
+  INFO(lost.reason);
+  REQUIRE(lost.state == TrackingState::Lost);
+  std::vector<TrackingState> after;
+  for (int i = 15; i <= 40; ++i) after.push_back(track(i, black_time + world.timestamp(i - 14)));
+  slam.finish();
+  CHECK(after[0] == TrackingState::Ok);
+  const auto tracked = std::count(after.begin(), after.end(), TrackingState::Ok);
+  CHECK(tracked == std::ptrdiff_t(after.size()));
+  // The revisited poses must sit where the first pass put that stretch of path: one Sim3 for all frames.
+  const AteResult ate = compute_ate(ground_truth, slam.trajectory());
+  double path = 0.0;
+  for (int i = 1; i < 70; ++i) {
+    path += (world.T_world_camera(i).translation() - world.T_world_camera(i - 1).translation()).norm();
+  }
+  INFO("ATE " << ate.error.rmse << " over " << ate.n << " frames, path " << path);
+  CHECK(ate.n >= 90);
+  CHECK(ate.error.rmse < 0.01 * path);
 }

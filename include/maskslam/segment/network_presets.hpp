@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "maskslam/model_files.hpp"
 #include "maskslam/segment/onnx_segmenter.hpp"
 
 namespace maskslam {
@@ -26,14 +27,6 @@ inline constexpr int kClassCount = 19;
 /// The classes that can move on their own: person, rider, car, truck, bus, train, motorcycle, bicycle.
 std::vector<int> movable_classes();
 }  // namespace cityscapes
-
-/// Where default models are looked up: $MASKSLAM_MODEL_DIR when set and non-empty, else the directory the
-/// library was built with (the source tree's models/).
-std::filesystem::path model_directory();
-
-/// model_directory() / file_name; InputError naming the path and the two ways to point elsewhere
-/// (MASKSLAM_MODEL_DIR, an explicit model path) when the file does not exist.
-std::string default_model_path(const std::string& file_name);
 
 /// `options` with what the manifest beside options.model_path (same stem, .json) says of the network, when
 /// there is one: input.shape [1, 3, H, W] -> input_size; input.channel_order "RGB"/"BGR";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "maskslam/geometry/se3.hpp"
+#include "maskslam/place/vocabulary.hpp"
 #include "maskslam/slam/map_point.hpp"
 
 namespace maskslam {
@@ -23,6 +24,8 @@ struct KeyFrame {
   /// map_points[i] is the point keypoint i observes, or kNoMapPoint.
   std::vector<MapPointId> map_points;
   std::vector<cv::Vec3b> colours_bgr;
+  /// Its bag of visual words, filled by a Map that has a vocabulary.
+  BowVector bow;
   /// Covisible keyframe -> number of map points both observe.
   std::map<KeyFrameId, int> covisibility;
   /// The most covisible older keyframe: the spanning tree that keeps the map connected when keyframes go.

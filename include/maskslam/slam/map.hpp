@@ -5,6 +5,8 @@
 #include <mutex>
 #include <vector>
 
+#include "maskslam/place/keyframe_database.hpp"
+#include "maskslam/place/vocabulary.hpp"
 #include "maskslam/slam/keyframe.hpp"
 #include "maskslam/slam/map_point.hpp"
 
@@ -20,8 +22,9 @@ namespace maskslam {
 /// update, which keeps an observation and its reverse link consistent as one step.
 class Map {
  public:
-  /// The extractor's scale pyramid, needed to turn an observation's octave into a distance range.
-  explicit Map(double scale_factor = 1.2, int n_levels = 8);
+  /// The extractor's scale pyramid, needed to turn an observation's octave into a distance range. With a
+  /// vocabulary (which must outlive the map) every keyframe gets its bag of words and enters database().
+  explicit Map(double scale_factor = 1.2, int n_levels = 8, const Vocabulary* vocabulary = nullptr);
 
   /// Takes the keyframe, assigns its id and registers it as observer of the map points it references.
   KeyFrameId add_keyframe(KeyFrame keyframe);
@@ -64,6 +67,9 @@ class Map {
   const std::map<MapPointId, MapPoint>& points() const { return points_; }
   std::size_t keyframe_count() const { return keyframes_.size(); }
   std::size_t point_count() const { return points_.size(); }
+  /// Null when the map was built without one; then keyframes have no bags and the database stays empty.
+  const Vocabulary* vocabulary() const { return vocabulary_; }
+  const KeyframeDatabase& database() const { return database_; }
 
   double scale_factor() const { return scale_factor_; }
   int n_levels() const { return n_levels_; }
@@ -75,6 +81,8 @@ class Map {
   std::map<MapPointId, MapPoint> points_;
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
+  const Vocabulary* vocabulary_;
+  KeyframeDatabase database_;
   double scale_factor_;
   int n_levels_;
   mutable std::mutex mutex_;

@@ -35,6 +35,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/camera.hpp"
+#include "maskslam/place/vocabulary.hpp"
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/local_mapper.hpp"
@@ -75,7 +76,7 @@ class System {
   using BackendType = B;
 
   /// Throws InputError when the camera fails PinholeCamera::validate() or the configuration
-  /// SystemConfig::validate(), or the extractor options are invalid.
+  /// SystemConfig::validate(), the extractor options are invalid, or the vocabulary cannot be loaded.
   System(const PinholeCamera& camera, const SystemConfig& config, S segmenter = {}, R rejector = {}, B backend = {})
       : camera_(validated(camera)),
         config_(validated(config)),
@@ -83,7 +84,8 @@ class System {
         rejector_(std::move(rejector)),
         backend_(std::move(backend)),
         extractor_(config.extractor),
-        map_(config.extractor.scale_factor, config.extractor.n_levels),
+        vocabulary_(Vocabulary::load(config.vocabulary_path.empty() ? default_vocabulary_path() : config.vocabulary_path)),
+        map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
         tracker_(map_, camera_, config_, BackendRef(backend_)),
         mapper_(map_, camera_, config_.mapper, BackendRef(backend_)) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
@@ -251,6 +253,7 @@ class System {
   R rejector_;
   B backend_;
   OrbExtractor extractor_;
+  Vocabulary vocabulary_;
   Map map_;
   Tracker tracker_;
   LocalMapper mapper_;

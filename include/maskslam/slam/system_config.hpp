@@ -1,5 +1,7 @@
 #pragma once
 
+#include <string>
+
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/triangulation.hpp"
 
@@ -80,6 +82,9 @@ struct SystemConfig {
   bool deterministic = false;
   /// Global bundle adjustment over the whole map when the run finishes.
   bool global_ba_at_finish = true;
+  /// The ORB vocabulary (a file Vocabulary::save or `maskslam-vocab` wrote) that indexes the keyframes for
+  /// relocalisation. Empty: default_vocabulary_path(), the one shipped in models/.
+  std::string vocabulary_path;
 
   /// Throws InputError naming the first tracker, mapper or fps setting outside its range (a NaN included);
   /// the extractor's options are checked by OrbExtractor. System calls it.

@@ -1,0 +1,18 @@
+#pragma once
+
+// Where the files the library ships (networks, the ORB vocabulary) are found when the user names none.
+
+#include <filesystem>
+#include <string>
+
+namespace maskslam {
+
+/// Where default models are looked up: $MASKSLAM_MODEL_DIR when set and non-empty, else the directory the
+/// library was built with (the source tree's models/).
+std::filesystem::path model_directory();
+
+/// model_directory() / file_name; InputError naming the path and the two ways to point elsewhere
+/// (MASKSLAM_MODEL_DIR, an explicit path) when the file does not exist.
+std::string default_model_path(const std::string& file_name);
+
+}  // namespace maskslam

@@ -1,0 +1,45 @@
+#pragma once
+
+// An inverted file from visual words to the keyframes that contain them, the index ORB-SLAM queries to
+// relocalise: only keyframes that share words with the frame are ever scored, so a query costs in
+// proportion to the frame's words and their lists, not to the number of keyframes in the map.
+
+#include <cstddef>
+#include <functional>
+#include <map>
+#include <vector>
+
+#include "maskslam/place/vocabulary.hpp"
+#include "maskslam/slam/map_point.hpp"
+
+namespace maskslam {
+
+struct PlaceCandidate {
+  KeyFrameId keyframe = 0;
+  /// bow_similarity of the keyframe to the query, and that summed over its covisible group.
+  double score = 0.0;
+  double group_score = 0.0;
+};
+
+class KeyframeDatabase {
+ public:
+  /// Indexes (or re-indexes) the keyframe under every word of its bag.
+  void add(KeyFrameId keyframe, const BowVector& bow);
+  void erase(KeyFrameId keyframe);
+  void clear();
+  std::size_t size() const { return bags_.size(); }
+
+  /// ORB-SLAM's relocalisation query. Keyframes sharing more than 80 % of the largest number of words any
+  /// keyframe shares with `query` are scored; each then speaks for its group, itself and its `neighbours`
+  /// (e.g. the ten most covisible keyframes) that were scored too, by the group's summed score, and is
+  /// replaced by the group's best keyframe. Groups scoring above 75 % of the best group are returned, best
+  /// first (ties by keyframe id), each keyframe once.
+  std::vector<PlaceCandidate> relocalisation_candidates(
+      const BowVector& query, const std::function<std::vector<KeyFrameId>(KeyFrameId)>& neighbours) const;
+
+ private:
+  std::map<WordId, std::vector<KeyFrameId>> inverted_;
+  std::map<KeyFrameId, BowVector> bags_;
+};
+
+}  // namespace maskslam

@@ -1,0 +1,86 @@
+#include "maskslam/place/keyframe_database.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace maskslam {
+
+void KeyframeDatabase::add(KeyFrameId keyframe, const BowVector& bow) {
+  erase(keyframe);
+  for (const auto& [word, weight] : bow.words) {
+    std::vector<KeyFrameId>& list = inverted_[word];
+    list.insert(std::upper_bound(list.begin(), list.end(), keyframe), keyframe);
+  }
+  bags_.emplace(keyframe, bow);
+}
+
+void KeyframeDatabase::erase(KeyFrameId keyframe) {
+  const auto bag = bags_.find(keyframe);
+  if (bag == bags_.end()) return;
+  for (const auto& [word, weight] : bag->second.words) {
+    const auto list = inverted_.find(word);
+    if (list == inverted_.end()) continue;
+    const auto [first, last] = std::equal_range(list->second.begin(), list->second.end(), keyframe);
+    list->second.erase(first, last);
+    if (list->second.empty()) inverted_.erase(list);
+  }
+  bags_.erase(bag);
+}
+
+void KeyframeDatabase::clear() {
+  inverted_.clear();
+  bags_.clear();
+}
+
+std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(
+    const BowVector& query, const std::function<std::vector<KeyFrameId>(KeyFrameId)>& neighbours) const {
+  if (bags_.empty()) return {};
+  // Counted in a dense array over the ids: the lists of common words hold a good share of all keyframes, and
+  // a std::map here made a query against 3,000 keyframes cost 31 ms (bench_place).
+  std::vector<std::uint32_t> shared_words(std::size_t(bags_.rbegin()->first) + 1, 0);
+  for (const auto& [word, weight] : query.words) {
+    const auto list = inverted_.find(word);
+    if (list == inverted_.end()) continue;
+    for (KeyFrameId keyframe : list->second) ++shared_words[keyframe];
+  }
+  const std::uint32_t most_shared = *std::max_element(shared_words.begin(), shared_words.end());
+  if (most_shared == 0) return {};
+  const double min_shared = 0.8 * most_shared;
+
+  std::map<KeyFrameId, double> scores;
+  for (const auto& [keyframe, bag] : bags_) {
+    const std::uint32_t shared = shared_words[keyframe];
+    if (shared > min_shared || shared == most_shared) scores[keyframe] = bow_similarity(query, bag);
+  }
+
+  std::vector<PlaceCandidate> groups;
+  double best_group = 0.0;
+  for (const auto& [keyframe, score] : scores) {
+    PlaceCandidate group{keyframe, score, score};
+    for (KeyFrameId neighbour : neighbours(keyframe)) {
+      const auto scored = scores.find(neighbour);
+      if (scored == scores.end()) continue;
+      group.group_score += scored->second;
+      if (scored->second > group.score) {
+        group.keyframe = neighbour;
+        group.score = scored->second;
+      }
+    }
+    best_group = std::max(best_group, group.group_score);
+    groups.push_back(group);
+  }
+
+  std::sort(groups.begin(), groups.end(), [](const PlaceCandidate& a, const PlaceCandidate& b) {
+    return a.group_score != b.group_score ? a.group_score > b.group_score : a.keyframe < b.keyframe;
+  });
+  std::vector<PlaceCandidate> candidates;
+  for (const PlaceCandidate& group : groups) {
+    if (group.group_score <= 0.75 * best_group && group.group_score != best_group) break;
+    const bool seen = std::any_of(candidates.begin(), candidates.end(),
+                                  [&](const PlaceCandidate& c) { return c.keyframe == group.keyframe; });
+    if (!seen) candidates.push_back(group);
+  }
+  return candidates;
+}
+
+}  // namespace maskslam
