@@ -112,14 +112,33 @@ class FixedPointReprojectionCost final : public ceres::SizedCostFunction<Reproje
       : error_(error), p_world_(p_world) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    return error_.evaluate_with_pose_jacobians(parameters[0], parameters[1], p_world_.data(), residuals,
-                                               jacobians != nullptr ? jacobians[0] : nullptr,
-                                               jacobians != nullptr ? jacobians[1] : nullptr);
+    return error_.evaluate_with_jacobians(parameters[0], parameters[1], p_world_.data(), residuals,
+                                          jacobians != nullptr ? jacobians[0] : nullptr,
+                                          jacobians != nullptr ? jacobians[1] : nullptr, nullptr);
   }
 
  private:
   ReprojectionError error_;
   std::array<double, 3> p_world_;
+};
+
+// A residual of a free point: the written-out Jacobians, which Ceres asks only for the blocks that are not
+// held constant (a fixed keyframe's pose gets none).
+class ReprojectionCost final
+    : public ceres::SizedCostFunction<ReprojectionError::kResiduals, ReprojectionError::kQuaternionSize,
+                                      ReprojectionError::kTranslationSize, ReprojectionError::kPointSize> {
+ public:
+  explicit ReprojectionCost(const ReprojectionError& error) : error_(error) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    return error_.evaluate_with_jacobians(parameters[0], parameters[1], parameters[2], residuals,
+                                          jacobians != nullptr ? jacobians[0] : nullptr,
+                                          jacobians != nullptr ? jacobians[1] : nullptr,
+                                          jacobians != nullptr ? jacobians[2] : nullptr);
+  }
+
+ private:
+  ReprojectionError error_;
 };
 
 struct PassResult {
@@ -162,10 +181,7 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
       auto* cost = new FixedPointReprojectionCost(error, parameters.points[residual.point]);
       problem.AddResidualBlock(cost, robust ? &huber : nullptr, pose.q.data(), pose.t.data());
     } else {
-      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionError, ReprojectionError::kResiduals,
-                                                   ReprojectionError::kQuaternionSize,
-                                                   ReprojectionError::kTranslationSize, ReprojectionError::kPointSize>(
-          new ReprojectionError(error));
+      auto* cost = new ReprojectionCost(error);
       problem.AddResidualBlock(cost, robust ? &huber : nullptr, pose.q.data(), pose.t.data(), point);
     }
     if (!pose_added[residual.pose]) {

@@ -117,7 +117,7 @@ TEST_CASE("reprojection error: Ceres autodiff Jacobians match numeric differenti
   }
 }
 
-TEST_CASE("reprojection error: the written-out pose Jacobians match numeric differentiation on the manifold",
+TEST_CASE("reprojection error: the written-out Jacobians match numeric differentiation on the manifold",
           "[backend][reprojection]") {
   const maskslam::PinholeCamera camera = maskslam::synthetic_camera();
   std::mt19937 rng(23);
@@ -128,9 +128,10 @@ TEST_CASE("reprojection error: the written-out pose Jacobians match numeric diff
 
     Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_p;
     Eigen::Vector2d residual;
-    REQUIRE(error.evaluate_with_pose_jacobians(blocks.q.data(), blocks.t.data(), blocks.p.data(), residual.data(),
-                                               J_q.data(), J_t.data()));
+    REQUIRE(error.evaluate_with_jacobians(blocks.q.data(), blocks.t.data(), blocks.p.data(), residual.data(),
+                                          J_q.data(), J_t.data(), J_p.data()));
     CHECK((residual - evaluate(error, blocks)).norm() < 1e-9);
     // The functor normalises its quaternion, so its numeric Jacobian has no radial part; the written-out one
     // must agree along the tangent of the unit sphere, the projector I - q q^T.
@@ -138,8 +139,30 @@ TEST_CASE("reprojection error: the written-out pose Jacobians match numeric diff
     const Eigen::Matrix4d tangent = Eigen::Matrix4d::Identity() - q_vector * q_vector.transpose();
     const auto numeric_q = numeric_jacobian(error, blocks, &Blocks::q);
     const auto numeric_t = numeric_jacobian(error, blocks, &Blocks::t);
+    const auto numeric_p = numeric_jacobian(error, blocks, &Blocks::p);
     CHECK((Eigen::Matrix<double, 2, 4>(J_q) * tangent - numeric_q).norm() < 1e-5 * (1 + numeric_q.norm()));
     CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric_t).norm() < 1e-5 * (1 + numeric_t.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric_p).norm() < 1e-5 * (1 + numeric_p.norm()));
+
+    // Against Ceres' automatic differentiation of the functor, to rounding: the solver's steps must not
+    // depend on which of the two evaluates the residual.
+    const Cost cost(new ReprojectionError(camera, pixel, sigma));
+    Eigen::Matrix<double, 2, 4, Eigen::RowMajor> auto_q;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> auto_t;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> auto_p;
+    const double* parameters[] = {blocks.q.data(), blocks.t.data(), blocks.p.data()};
+    double* jacobians[] = {auto_q.data(), auto_t.data(), auto_p.data()};
+    Eigen::Vector2d auto_residual;
+    REQUIRE(cost.Evaluate(parameters, auto_residual.data(), jacobians));
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q - auto_q) * tangent).norm() < 1e-9 * (1 + auto_q.norm()));
+    CHECK((J_t - auto_t).norm() < 1e-9 * (1 + auto_t.norm()));
+    CHECK((J_p - auto_p).norm() < 1e-9 * (1 + auto_p.norm()));
+
+    // Only the requested Jacobians are written (Ceres asks for none of a constant block).
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_only;
+    REQUIRE(error.evaluate_with_jacobians(blocks.q.data(), blocks.t.data(), blocks.p.data(), residual.data(), nullptr,
+                                          nullptr, point_only.data()));
+    CHECK(point_only == J_p);
   }
   // A point in the camera's plane has no projection: reported, not evaluated.
   const ReprojectionError error(camera, Eigen::Vector2d(320, 240), 1.0);
@@ -147,6 +170,6 @@ TEST_CASE("reprojection error: the written-out pose Jacobians match numeric diff
   const std::array<double, 3> zero{0, 0, 0};
   const std::array<double, 3> in_plane{1.0, 0.5, 0.0};
   double residual[2];
-  CHECK_FALSE(error.evaluate_with_pose_jacobians(identity.data(), zero.data(), in_plane.data(), residual, nullptr,
-                                                 nullptr));
+  CHECK_FALSE(error.evaluate_with_jacobians(identity.data(), zero.data(), in_plane.data(), residual, nullptr, nullptr,
+                                            nullptr));
 }

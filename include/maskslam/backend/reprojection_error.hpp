@@ -1,8 +1,8 @@
 #pragma once
 
-// The reprojection residual every bundle adjustment in maskslam minimises, as a functor templated on the
-// scalar so that Ceres (inside src/ only) can differentiate it automatically with its Jet type while this
-// header needs nothing but Eigen. Parameter blocks, in Ceres' conventions:
+// The reprojection residual every bundle adjustment in maskslam minimises, with its Jacobians written out
+// (what the solver in src/ uses) and as a functor templated on the scalar, the definition the written-out
+// Jacobians are tested against with Ceres' automatic differentiation; this header needs nothing but Eigen. Parameter blocks, in Ceres' conventions:
 //   q_camera_world[4]  unit quaternion of T_camera_world in Eigen's storage order (x, y, z, w),
 //   t_camera_world[3]  translation of T_camera_world, metres,
 //   p_world[3]         the point, metres,
@@ -41,16 +41,18 @@ class ReprojectionError {
     return true;
   }
 
-  /// The residual with its Jacobians, written out for motion-only BA (which evaluates it for every tracked
-  /// point of every frame, where autodiff's jet arithmetic was most of the tracker's time). J_q is 2x4
-  /// over the quaternion's ambient coordinates and exact along the unit sphere's tangent, the only
-  /// directions a quaternion manifold moves in; J_t is 2x3. Either may be null. Returns false, leaving the
-  /// outputs unset, when the point lies in the camera's plane (depth 0) or the result is not finite.
-  bool evaluate_with_pose_jacobians(const double* q_camera_world, const double* t_camera_world, const double* p_world,
-                                    double* residual, double* J_q_row_major, double* J_t_row_major) const {
+  /// The residual with its Jacobians, written out: bundle adjustment evaluates it for every observation in
+  /// every iteration, and autodiff's jet arithmetic (ten derivative lanes per scalar) was most of the time of
+  /// motion-only and local BA. J_q is 2x4 over the quaternion's ambient coordinates and exact along the unit
+  /// sphere's tangent, the only directions a quaternion manifold moves in; J_t and J_p are 2x3. Any may be
+  /// null. Returns false, leaving the outputs unset, when the point lies in the camera's plane (depth 0) or
+  /// the result is not finite.
+  bool evaluate_with_jacobians(const double* q_camera_world, const double* t_camera_world, const double* p_world,
+                               double* residual, double* J_q_row_major, double* J_t_row_major,
+                               double* J_p_row_major) const {
     const Eigen::Vector3d v(q_camera_world[0], q_camera_world[1], q_camera_world[2]);
     const double w = q_camera_world[3];
-    const Eigen::Map<const Eigen::Vector3d> p(p_world);
+    const Eigen::Vector3d p(p_world[0], p_world[1], p_world[2]);
     // R(q) p = p + 2w (v x p) + 2 v x (v x p) for a unit quaternion, differentiated term by term.
     const Eigen::Vector3d v_cross_p = v.cross(p);
     const Eigen::Vector3d p_camera =
@@ -58,22 +60,26 @@ class ReprojectionError {
     if (p_camera.z() == 0.0) return false;
     const Eigen::Vector2d r = (camera_->project(p_camera) - pixel_) * inverse_sigma_;
     if (!r.allFinite()) return false;
-    if (J_q_row_major != nullptr || J_t_row_major != nullptr) {
-      const Eigen::Matrix<double, 2, 3> J_p = camera_->project_jacobian(p_camera) * inverse_sigma_;
-      if (!J_p.allFinite()) return false;
+    if (J_q_row_major != nullptr || J_t_row_major != nullptr || J_p_row_major != nullptr) {
+      const Eigen::Matrix<double, 2, 3> J_camera = camera_->project_jacobian(p_camera) * inverse_sigma_;
+      if (!J_camera.allFinite()) return false;
       if (J_t_row_major != nullptr) {
         Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_t(J_t_row_major);
-        J_t = J_p;
+        J_t = J_camera;
       }
       if (J_q_row_major != nullptr) {
-        Eigen::Matrix3d p_hat;
-        p_hat << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
         Eigen::Matrix<double, 3, 4> dp_dq;
-        dp_dq.leftCols<3>() = -2.0 * w * p_hat +
-                              2.0 * (v.dot(p) * Eigen::Matrix3d::Identity() + v * p.transpose() - 2.0 * p * v.transpose());
+        dp_dq.leftCols<3>() = -2.0 * w * hat(p) + 2.0 * (v.dot(p) * Eigen::Matrix3d::Identity() + v * p.transpose() -
+                                                          2.0 * p * v.transpose());
         dp_dq.col(3) = 2.0 * v_cross_p;
         Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> J_q(J_q_row_major);
-        J_q = J_p * dp_dq;
+        J_q = J_camera * dp_dq;
+      }
+      if (J_p_row_major != nullptr) {
+        const Eigen::Matrix3d v_hat = hat(v);
+        const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() + 2.0 * w * v_hat + 2.0 * v_hat * v_hat;
+        Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J_p(J_p_row_major);
+        J_p = J_camera * R;
       }
     }
     residual[0] = r.x();
