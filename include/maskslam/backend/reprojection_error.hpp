@@ -2,7 +2,8 @@
 
 // The reprojection residual every bundle adjustment in maskslam minimises, with its Jacobians written out
 // (what the solver in src/ uses) and as a functor templated on the scalar, the definition the written-out
-// Jacobians are tested against with Ceres' automatic differentiation; this header needs nothing but Eigen. Parameter blocks, in Ceres' conventions:
+// Jacobians are tested against with Ceres' automatic differentiation; this header needs nothing but Eigen.
+// Parameter blocks, in Ceres' conventions:
 //   q_camera_world[4]  unit quaternion of T_camera_world in Eigen's storage order (x, y, z, w),
 //   t_camera_world[3]  translation of T_camera_world, metres,
 //   p_world[3]         the point, metres,
