@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 #include <catch2/catch.hpp>
 #include <random>
 
@@ -67,6 +68,37 @@ RandomObservation random_observation(const maskslam::PinholeCamera& camera, std:
                  {p_world.x(), p_world.y(), p_world.z()}}};
 }
 
+// A residual with its three Jacobians (row-major, as Ceres lays them out).
+struct Evaluated {
+  Eigen::Vector2d residual;
+  Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_p;
+};
+
+// Ceres' automatic differentiation of the functor; nullopt when Ceres reports a failed evaluation.
+std::optional<Evaluated> autodiff(const maskslam::PinholeCamera& camera, const Eigen::Vector2d& pixel, double sigma,
+                                  const Blocks& blocks) {
+  const Cost cost(new ReprojectionError(camera, pixel, sigma));
+  Evaluated out;
+  const double* parameters[] = {blocks.q.data(), blocks.t.data(), blocks.p.data()};
+  double* jacobians[] = {out.J_q.data(), out.J_t.data(), out.J_p.data()};
+  if (!cost.Evaluate(parameters, out.residual.data(), jacobians)) return std::nullopt;
+  return out;
+}
+
+// Central differences of the functor for all three blocks.
+struct Numeric {
+  Eigen::Matrix<double, 2, 4> J_q;
+  Eigen::Matrix<double, 2, 3> J_t;
+  Eigen::Matrix<double, 2, 3> J_p;
+};
+
+Numeric numeric_jacobians(const ReprojectionError& error, const Blocks& blocks) {
+  return {numeric_jacobian(error, blocks, &Blocks::q), numeric_jacobian(error, blocks, &Blocks::t),
+          numeric_jacobian(error, blocks, &Blocks::p)};
+}
+
 }  // namespace
 
 TEST_CASE("reprojection error: value is the whitened pixel difference", "[backend][reprojection]") {
@@ -94,23 +126,16 @@ TEST_CASE("reprojection error: Ceres autodiff Jacobians match numeric differenti
   std::mt19937 rng(17);
   for (int trial = 0; trial < 20; ++trial) {
     const auto [T_camera_world, p_camera, pixel, sigma, blocks] = random_observation(camera, rng, trial);
-    const Cost cost(new ReprojectionError(camera, pixel, sigma));
-    Eigen::Matrix<double, 2, 4, Eigen::RowMajor> J_q;
-    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_t;
-    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J_p;
-    const double* parameters[] = {blocks.q.data(), blocks.t.data(), blocks.p.data()};
-    double* jacobians[] = {J_q.data(), J_t.data(), J_p.data()};
-    Eigen::Vector2d residual;
-    REQUIRE(cost.Evaluate(parameters, residual.data(), jacobians));
+    const std::optional<Evaluated> automatic = autodiff(camera, pixel, sigma, blocks);
+    REQUIRE(automatic);
+    const auto& [residual, J_q, J_t, J_p] = *automatic;
 
     const ReprojectionError error(camera, pixel, sigma);
     CHECK((residual - evaluate(error, blocks)).norm() < 1e-12);
-    const auto numeric_q = numeric_jacobian(error, blocks, &Blocks::q);
-    const auto numeric_t = numeric_jacobian(error, blocks, &Blocks::t);
-    const auto numeric_p = numeric_jacobian(error, blocks, &Blocks::p);
-    CHECK((Eigen::Matrix<double, 2, 4>(J_q) - numeric_q).norm() < 1e-5 * (1 + numeric_q.norm()));
-    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric_t).norm() < 1e-5 * (1 + numeric_t.norm()));
-    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric_p).norm() < 1e-5 * (1 + numeric_p.norm()));
+    const Numeric numeric = numeric_jacobians(error, blocks);
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q) - numeric.J_q).norm() < 1e-5 * (1 + numeric.J_q.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric.J_t).norm() < 1e-5 * (1 + numeric.J_t.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric.J_p).norm() < 1e-5 * (1 + numeric.J_p.norm()));
     // And the point Jacobian against the camera's analytic one: d r / d p_world = J_project R / sigma.
     const Eigen::Matrix<double, 2, 3> analytic = camera.project_jacobian(p_camera) * T_camera_world.rotation() / sigma;
     CHECK((Eigen::Matrix<double, 2, 3>(J_p) - analytic).norm() < 1e-9 * (1 + analytic.norm()));
@@ -137,26 +162,18 @@ TEST_CASE("reprojection error: the written-out Jacobians match numeric different
     // must agree along the tangent of the unit sphere, the projector I - q q^T.
     const Eigen::Vector4d q_vector(q.x(), q.y(), q.z(), q.w());
     const Eigen::Matrix4d tangent = Eigen::Matrix4d::Identity() - q_vector * q_vector.transpose();
-    const auto numeric_q = numeric_jacobian(error, blocks, &Blocks::q);
-    const auto numeric_t = numeric_jacobian(error, blocks, &Blocks::t);
-    const auto numeric_p = numeric_jacobian(error, blocks, &Blocks::p);
-    CHECK((Eigen::Matrix<double, 2, 4>(J_q) * tangent - numeric_q).norm() < 1e-5 * (1 + numeric_q.norm()));
-    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric_t).norm() < 1e-5 * (1 + numeric_t.norm()));
-    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric_p).norm() < 1e-5 * (1 + numeric_p.norm()));
+    const Numeric numeric = numeric_jacobians(error, blocks);
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q) * tangent - numeric.J_q).norm() < 1e-5 * (1 + numeric.J_q.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_t) - numeric.J_t).norm() < 1e-5 * (1 + numeric.J_t.norm()));
+    CHECK((Eigen::Matrix<double, 2, 3>(J_p) - numeric.J_p).norm() < 1e-5 * (1 + numeric.J_p.norm()));
 
     // Against Ceres' automatic differentiation of the functor, to rounding: the solver's steps must not
     // depend on which of the two evaluates the residual.
-    const Cost cost(new ReprojectionError(camera, pixel, sigma));
-    Eigen::Matrix<double, 2, 4, Eigen::RowMajor> auto_q;
-    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> auto_t;
-    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> auto_p;
-    const double* parameters[] = {blocks.q.data(), blocks.t.data(), blocks.p.data()};
-    double* jacobians[] = {auto_q.data(), auto_t.data(), auto_p.data()};
-    Eigen::Vector2d auto_residual;
-    REQUIRE(cost.Evaluate(parameters, auto_residual.data(), jacobians));
-    CHECK((Eigen::Matrix<double, 2, 4>(J_q - auto_q) * tangent).norm() < 1e-9 * (1 + auto_q.norm()));
-    CHECK((J_t - auto_t).norm() < 1e-9 * (1 + auto_t.norm()));
-    CHECK((J_p - auto_p).norm() < 1e-9 * (1 + auto_p.norm()));
+    const std::optional<Evaluated> automatic = autodiff(camera, pixel, sigma, blocks);
+    REQUIRE(automatic);
+    CHECK((Eigen::Matrix<double, 2, 4>(J_q - automatic->J_q) * tangent).norm() < 1e-9 * (1 + automatic->J_q.norm()));
+    CHECK((J_t - automatic->J_t).norm() < 1e-9 * (1 + automatic->J_t.norm()));
+    CHECK((J_p - automatic->J_p).norm() < 1e-9 * (1 + automatic->J_p.norm()));
 
     // Only the requested Jacobians are written (Ceres asks for none of a constant block).
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_only;
