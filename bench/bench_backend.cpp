@@ -1,5 +1,8 @@
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <vector>
+
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/synthetic_bundle.hpp"
 
@@ -56,5 +59,42 @@ void BM_PoseOptimization(benchmark::State& state) {
   state.counters["observations"] = double(pose.observations.size());
 }
 BENCHMARK(BM_PoseOptimization)->Unit(benchmark::kMillisecond);
+
+// The essential graph of a loop closure over N keyframes on a circle: odometry edges to the previous keyframe
+// and to the one before it (strong covisibility), each 1 % long in scale, and one exact loop edge; the start
+// is the odometry chained from the fixed first keyframe, so the whole drift sits on the loop edge.
+void BM_PoseGraph(benchmark::State& state) {
+  const int n = int(state.range(0));
+  std::vector<maskslam::Sim3d> truth;
+  for (int i = 0; i < n; ++i) {
+    const double angle = 2.0 * M_PI * i / n;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    truth.push_back(maskslam::Sim3d(R, Eigen::Vector3d(10.0 * std::sin(angle), 0.0, -10.0 * std::cos(angle)), 1.0)
+                        .inverse());
+  }
+  Eigen::Matrix<double, 7, 1> bias = Eigen::Matrix<double, 7, 1>::Zero();
+  bias[6] = std::log(1.01);
+  maskslam::PoseGraphProblem graph;
+  for (int i = 0; i < n; ++i) graph.nodes.push_back({truth[std::size_t(i)], i == 0});
+  for (int i = 1; i < n; ++i) {
+    for (int back = 1; back <= std::min(2, i); ++back) {
+      const std::size_t a = std::size_t(i);
+      const std::size_t b = std::size_t(i - back);
+      graph.edges.push_back({a, b, maskslam::Sim3d::exp(bias) * truth[a] * truth[b].inverse(), 1.0});
+    }
+    graph.nodes[std::size_t(i)].S_camera_world = graph.edges.back().S_ij.inverse() * graph.nodes[std::size_t(i - 1)].S_camera_world;
+  }
+  graph.edges.push_back({std::size_t(n - 1), 0, truth.back() * truth.front().inverse(), 1.0});
+  const maskslam::CeresBackend backend;
+  int iterations = 0;
+  for (auto _ : state) {
+    maskslam::PoseGraphProblem problem = graph;
+    iterations = backend.optimize_pose_graph(problem).iterations;
+    benchmark::DoNotOptimize(problem.nodes.back().S_camera_world);
+  }
+  state.counters["edges"] = double(graph.edges.size());
+  state.counters["solver_iterations"] = iterations;
+}
+BENCHMARK(BM_PoseGraph)->Arg(100)->Arg(600)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "maskslam/geometry/pnp.hpp"
+#include "maskslam/geometry/sim3_solver.hpp"
 #include "maskslam/geometry/two_view.hpp"
 
 namespace {
@@ -86,5 +87,34 @@ void BM_ReconstructTwoView1000(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ReconstructTwoView1000)->Unit(benchmark::kMillisecond);
+
+// A loop closure's similarity: 100 matched map points of two keyframes (points 3-8 m away, scale drift 1.2,
+// 1 px noise), a third of them wrong.
+void BM_Sim3Ransac100With30PercentOutliers(benchmark::State& state) {
+  const Matches m = make_matches(100, false, 0.0, 5);
+  const maskslam::SE3d T_2_1 = pose(0.03, -0.12, 0.02, -0.6, 0.1, 0.15);
+  const maskslam::Sim3d S_1_2 = maskslam::Sim3d::from_se3(T_2_1.inverse(), 1.2);
+  std::mt19937 rng(6);
+  std::uniform_int_distribution<std::size_t> any(0, m.points_world.size() - 1);
+  std::vector<maskslam::Sim3Match> matches;
+  for (std::size_t i = 0; i < m.points_world.size(); ++i) {
+    maskslam::Sim3Match match;
+    match.x1 = S_1_2 * (T_2_1 * m.points_world[i]);
+    match.x2 = T_2_1 * m.points_world[i];
+    if (i % 3 == 0) match.x1 = S_1_2 * (T_2_1 * m.points_world[any(rng)]);
+    match.pixel1 = kFocal * match.x1.hnormalized() + Eigen::Vector2d(320.0, 240.0);
+    match.pixel2 = kFocal * m.x2[i] + Eigen::Vector2d(320.0, 240.0);
+    matches.push_back(match);
+  }
+  const maskslam::Sim3Intrinsics camera{kFocal, kFocal, 320.0, 240.0};
+  int inliers = 0;
+  for (auto _ : state) {
+    const maskslam::Sim3Estimate estimate = maskslam::estimate_sim3(matches, camera, 20);
+    inliers = estimate.num_inliers;
+    benchmark::DoNotOptimize(estimate.S_12);
+  }
+  state.counters["inliers"] = inliers;
+}
+BENCHMARK(BM_Sim3Ransac100With30PercentOutliers)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

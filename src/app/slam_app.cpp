@@ -50,6 +50,7 @@ struct Arguments {
   std::string out;
   std::string vocabulary;
   bool deterministic = false;
+  bool loop_closing = true;
   bool quiet = false;
   long max_frames = -1;
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
@@ -65,8 +66,8 @@ void print_usage(const std::string& program, std::ostream& out) {
       << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
          "       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]\n"
          "       [--rejector none|mask|epipolar|mask+epipolar] [--mask-dilation PIXELS]\n"
-         "       [--backend ceres|none] [--vocabulary FILE] [--deterministic] [--max-frames N] [--quiet]\n"
-         "       --out OUTDIR\n";
+         "       [--backend ceres|none] [--vocabulary FILE] [--no-loop-closing] [--deterministic] [--max-frames N]\n"
+         "       [--quiet] --out OUTDIR\n";
 }
 
 long count(const std::string& option, const std::string& text) {
@@ -99,6 +100,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--out") a.out = value(i);
     else if (arg == "--vocabulary") a.vocabulary = value(i);
     else if (arg == "--deterministic") a.deterministic = true;
+    else if (arg == "--no-loop-closing") a.loop_closing = false;
     else if (arg == "--quiet") a.quiet = true;
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
     else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
@@ -238,6 +240,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
         std::optional<SequenceFrame> first, S segmenter) {
   SystemConfig config = defaults.config;
   config.deterministic = a.deterministic;
+  config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
   config.fps = settings.fps;
   config.extractor.n_features = settings.orb.n_features;
@@ -303,6 +306,14 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"
        << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
        << "  \"map_points\": " << slam.map().point_count() << ",\n"
+       << "  \"loops_closed\": [";
+  const std::vector<LoopClosure>& loops = slam.loop_closer().closures();
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop
+         << ", \"scale\": " << loops[i].S_current_loop.scale() << ", \"sim3_inliers\": " << loops[i].sim3_inliers
+         << ", \"loop_matches\": " << loops[i].loop_matches << "}";
+  }
+  json << "],\n"
        << "  \"initialization_frame\": ";
   if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
   json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
@@ -329,7 +340,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   json << "}\n";
 
   std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked, "
-            << slam.map().keyframe_count() << " keyframes, " << slam.map().point_count() << " map points";
+            << slam.map().keyframe_count() << " keyframes, " << slam.map().point_count() << " map points, "
+            << loops.size() << " loops closed";
   if (ate) std::cout << ", ATE rmse " << ate->error.rmse << " (Sim3, n=" << ate->n << ")";
   std::cout << ", mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
             << defaults.program << ": outputs in " << out.string() << "\n";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 
 namespace maskslam {
 
@@ -32,8 +33,20 @@ void KeyframeDatabase::clear() {
   bags_.clear();
 }
 
-std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(
-    const BowVector& query, const std::function<std::vector<KeyFrameId>(KeyFrameId)>& neighbours) const {
+std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(const BowVector& query,
+                                                                       const Neighbours& neighbours) const {
+  return candidates(query, 0.0, {}, neighbours);
+}
+
+std::vector<PlaceCandidate> KeyframeDatabase::loop_candidates(const BowVector& query, double min_score,
+                                                              const std::set<KeyFrameId>& excluded,
+                                                              const Neighbours& neighbours) const {
+  return candidates(query, min_score, excluded, neighbours);
+}
+
+std::vector<PlaceCandidate> KeyframeDatabase::candidates(const BowVector& query, double min_score,
+                                                         const std::set<KeyFrameId>& excluded,
+                                                         const Neighbours& neighbours) const {
   if (bags_.empty()) return {};
   // Counted in a dense array over the ids: the lists of common words hold a good share of all keyframes, and
   // a std::map here made a query against 3,000 keyframes cost 31 ms (bench_place).
@@ -43,6 +56,9 @@ std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(
     if (list == inverted_.end()) continue;
     for (KeyFrameId keyframe : list->second) ++shared_words[keyframe];
   }
+  for (KeyFrameId keyframe : excluded) {
+    if (keyframe < shared_words.size()) shared_words[keyframe] = 0;
+  }
   const std::uint32_t most_shared = *std::max_element(shared_words.begin(), shared_words.end());
   if (most_shared == 0) return {};
   const double min_shared = 0.8 * most_shared;
@@ -50,8 +66,11 @@ std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(
   std::map<KeyFrameId, double> scores;
   for (const auto& [keyframe, bag] : bags_) {
     const std::uint32_t shared = shared_words[keyframe];
-    if (shared > min_shared || shared == most_shared) scores[keyframe] = bow_similarity(query, bag);
+    if (shared == 0 || (shared <= min_shared && shared != most_shared)) continue;
+    const double score = bow_similarity(query, bag);
+    if (score >= min_score) scores[keyframe] = score;
   }
+  if (scores.empty()) return {};
 
   std::vector<PlaceCandidate> groups;
   double best_group = 0.0;

@@ -58,6 +58,16 @@ void SystemConfig::validate() const {
           "mapper.min_baseline_depth_ratio", m.min_baseline_depth_ratio, "finite and >= 0");
   require(m.max_parallax_cosine > 0 && m.max_parallax_cosine <= 1, "mapper.max_parallax_cosine",
           m.max_parallax_cosine, "in (0, 1]");
+  const LoopClosingOptions& l = loop;
+  require(l.consistency >= 0, "loop.consistency", l.consistency, ">= 0");
+  require(l.min_keyframes >= 0, "loop.min_keyframes", l.min_keyframes, ">= 0");
+  // The similarity's RANSAC draws three matches.
+  require(l.min_matches >= 3, "loop.min_matches", l.min_matches, ">= 3");
+  require(l.min_sim3_inliers >= 3, "loop.min_sim3_inliers", l.min_sim3_inliers, ">= 3");
+  require(l.min_loop_matches >= 3, "loop.min_loop_matches", l.min_loop_matches, ">= 3");
+  require(l.max_correction_ratio > 0 && std::isfinite(l.max_correction_ratio), "loop.max_correction_ratio",
+          l.max_correction_ratio, "finite and > 0");
+  require(l.essential_min_shared >= 1, "loop.essential_min_shared", l.essential_min_shared, ">= 1");
   require(fps > 0 && std::isfinite(fps), "fps", fps, "finite and > 0");
 }
 

@@ -513,6 +513,15 @@ void Tracker::reanchor(const KeyFrame& culled, const Map& map) {
   if (reference_keyframe_ == culled.id) reference_keyframe_ = culled.parent;
 }
 
+void Tracker::follow_map(const Map& map) {
+  if (!last_frame_ || !last_frame_->has_pose) return;
+  std::lock_guard lock(records_mutex_);
+  if (records_.empty() || records_.back().timestamp != last_frame_->timestamp) return;
+  const FrameRecord& record = records_.back();
+  if (!map.has_keyframe(record.reference)) return;
+  last_frame_->T_camera_world = record.T_camera_reference * map.keyframe(record.reference).T_camera_world;
+}
+
 Trajectory Tracker::trajectory() const {
   std::lock_guard map_lock(map_.mutex());
   std::lock_guard lock(records_mutex_);

@@ -25,13 +25,14 @@ tracked=$(grep -c '^[^,]*,ok,' "$work/run/frames.csv" || true)
 [ "$tracked" -ge 50 ] || fail "only $tracked of 60 frames tracked"
 keyframes=$(awk -F, 'NR > 1 { n += $6 } END { print n }' "$work/run/frames.csv")
 grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no keyframe count"
+grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"
 # A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.
 "$bin/maskslam-vocab" --synthetic-frames 2 --depth 2 --out "$work/vocabulary.bin" > /dev/null
-"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --deterministic --quiet \
-  --max-frames 20 --out "$work/run_vocabulary" > /dev/null
+"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --no-loop-closing \
+  --deterministic --quiet --max-frames 20 --out "$work/run_vocabulary" > /dev/null
 [ -s "$work/run_vocabulary/trajectory.txt" ] || fail "no trajectory with --vocabulary"
 set +e
 "$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/no_such_vocabulary.bin" --out "$work/bad" \

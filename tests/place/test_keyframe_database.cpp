@@ -74,6 +74,31 @@ TEST_CASE("Candidates speak for their covisible group and the group's best keyfr
   CHECK(candidates[0].score == Approx(0.95));
 }
 
+TEST_CASE("The loop query skips the excluded keyframes and those scoring below the floor", "[keyframe_database]") {
+  KeyframeDatabase database;
+  database.add(1, uniform_bag({1, 2, 3, 4, 5}));
+  database.add(2, uniform_bag({1, 2, 3, 4, 9}));
+  database.add(3, uniform_bag({1, 2, 3, 4, 10}));
+  database.add(4, uniform_bag({1, 2, 3, 11, 12}));
+  const BowVector query = uniform_bag({1, 2, 3, 4, 5});
+  // Keyframe 1 is the query's own neighbour: without it, 2 and 3 share the most words (4 > 0.8 x 4 = 3.2),
+  // each scoring 0.8; keyframe 4 (3 words) is not scored.
+  const auto loops = database.loop_candidates(query, 0.5, {1}, no_neighbours);
+  REQUIRE(loops.size() == 2);
+  CHECK(loops[0].keyframe == 2);
+  CHECK(loops[1].keyframe == 3);
+  CHECK(loops[0].score == Approx(0.8));
+  // The floor is the query's lowest score against its neighbours: a loop must look at least that alike.
+  CHECK(database.loop_candidates(query, 0.81, {1}, no_neighbours).empty());
+  // Excluding 2 as well leaves 3, and with everything excluded nothing is proposed.
+  const auto without_two = database.loop_candidates(query, 0.5, {1, 2}, no_neighbours);
+  REQUIRE(without_two.size() == 1);
+  CHECK(without_two[0].keyframe == 3);
+  CHECK(database.loop_candidates(query, 0.0, {1, 2, 3, 4}, no_neighbours).empty());
+  // The relocalisation query excludes nothing.
+  CHECK(database.relocalisation_candidates(query, no_neighbours).at(0).keyframe == 1);
+}
+
 TEST_CASE("Re-adding a keyframe replaces its bag", "[keyframe_database]") {
   KeyframeDatabase database;
   database.add(7, uniform_bag({1, 2}));

@@ -25,6 +25,7 @@ struct RunSummary {
   std::size_t tracked_after_init = 0;
   std::size_t frames_after_init = 0;
   double path_length = 0.0;
+  std::vector<LoopClosure> loops;
 };
 
 WorldOptions small_world(int frames, bool moving) {
@@ -63,6 +64,7 @@ RunSummary run(const std::string& kind, const WorldOptions& options, int n_featu
     }
   }
   slam.finish();
+  summary.loops = slam.loop_closer().closures();
   summary.trajectory = slam.trajectory();
   summary.ground_truth = world.trajectory();
   summary.ground_truth.resize(std::min(summary.ground_truth.size(), summary.frames));
@@ -184,6 +186,10 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
   CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.keyframe_tracked_ratio = 0; }),
              Contains("tracker.keyframe_tracked_ratio"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
+             Contains("loop.min_sim3_inliers must be >= 3, got 2"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.max_correction_ratio = std::nan(""); }),
+             Contains("loop.max_correction_ratio"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.fps = std::numeric_limits<double>::infinity(); }),
              Contains("fps must be finite and > 0"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.vocabulary_path = "/nonexistent/orb_vocabulary.bin"; }),
@@ -258,4 +264,49 @@ TEST_CASE("A kidnapped camera relocalises against the keyframes of a place it le
   INFO("ATE " << ate.error.rmse << " over " << ate.n << " frames, path " << path);
   CHECK(ate.n >= 90);
   CHECK(ate.error.rmse < 0.01 * path);
+}
+
+TEST_CASE("Loop closing: driving the circuit again, the camera finds its start and the drift is taken out",
+          "[system][loop]") {
+  // The endoscope world's closed circuit with instruments, masked, then the start of a second lap: the camera
+  // sees the first frames' tissue again, which only a loop closure ties to the drifted map.
+  constexpr int kLap = 300;
+  constexpr int kSecondLap = 40;
+  WorldOptions options = small_world(kLap, true);
+  options.width = 640;
+  options.height = 480;
+  options.path = CameraPath::Loop;
+  const World world = make_world("endoscope", options);
+  const auto drive = [&](bool loop_closing) {
+    SystemConfig config = deterministic_config(world, 1000);
+    config.loop.enabled = loop_closing;
+    System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
+    RunSummary summary;
+    for (int k = 0; k < kLap + kSecondLap; ++k) {
+      const RenderedFrame frame = world.render(k % kLap);
+      const double timestamp = world.timestamp(k);
+      summary.ground_truth.push_back({timestamp, frame.T_world_camera});
+      const TrackResult result = slam.track(frame.image, timestamp, &frame.mask);
+      summary.tracked_after_init += result.state == TrackingState::Ok;
+      summary.frames_after_init += summary.tracked_after_init > 0;
+    }
+    slam.finish();
+    summary.loops = slam.loop_closer().closures();
+    summary.trajectory = slam.trajectory();
+    for (int i = 1; i < kLap; ++i) {
+      summary.path_length += (world.T_world_camera(i).translation() - world.T_world_camera(i - 1).translation()).norm();
+    }
+    return summary;
+  };
+  const RunSummary open = drive(false);
+  const RunSummary closed = drive(true);
+  const double open_rmse = ate_rmse(open);
+  const double closed_rmse = ate_rmse(closed);
+  INFO("ATE without loop closing " << open_rmse << ", with " << closed_rmse << ", one lap " << closed.path_length);
+  CHECK(open.loops.empty());
+  REQUIRE(closed.loops.size() == 1);
+  CHECK(closed.tracked_after_init == closed.frames_after_init);
+  // Measured: 0.000900 without, 0.000545 with (39 % lower) over a lap of 0.466; the loop is found at the
+  // second lap's first keyframes with 35 of 36 matches Sim3 inliers.
+  CHECK(closed_rmse < 0.75 * open_rmse);
 }

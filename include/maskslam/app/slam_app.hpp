@@ -6,7 +6,7 @@
 ///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
 ///       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]
 ///       [--rejector none|mask|epipolar|mask+epipolar]
-///       [--backend ceres|none] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
+///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
 ///
 /// ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter (segment/network_presets.hpp),
 /// from models/ unless --model names another file.

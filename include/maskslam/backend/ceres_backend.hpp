@@ -11,11 +11,13 @@
 //   every observation is re-classified by the chi-square test (outliers may come back), the next round
 //   uses the inliers only, and the Huber loss is dropped for the last rounds.
 // - optimize_global: every keyframe and point, the same gauge rule, Huber loss.
+// - optimize_pose_graph: the similarity pose graph of loop closing (src/backend/ceres_pose_graph.cpp).
 // Observations with a point behind the camera or a non-positive sigma are outliers from the start. A camera
 // that fails PinholeCamera::validate() or an observation indexing a missing keyframe or point throws
 // InputError; a problem the solver cannot improve is left as it was, with usable = false.
 
 #include "maskslam/backend/bundle_problem.hpp"
+#include "maskslam/backend/pose_graph_problem.hpp"
 
 namespace maskslam {
 
@@ -28,6 +30,7 @@ struct CeresBackendOptions {
   int local_iterations_robust = 5;   ///< first local pass, with the Huber loss and every observation
   int local_iterations_refine = 10;  ///< second local pass, inliers only, plain least squares
   int global_iterations = 20;
+  int pose_graph_iterations = 20;
   int pose_rounds = 4;
   int pose_robust_rounds = 2;  ///< the first rounds that use the Huber loss
   int pose_iterations = 10;    ///< per round
@@ -48,6 +51,9 @@ class CeresBackend {
   PoseSummary optimize_pose(PoseProblem& problem) const;
   /// Global BA over everything in the problem.
   BundleSummary optimize_global(BundleProblem& problem) const;
+  /// The 7-DoF pose graph of a loop closure, without a robust loss (its edges are the map's own geometry);
+  /// models maskslam::OptimizesPoseGraph.
+  PoseGraphSummary optimize_pose_graph(PoseGraphProblem& graph) const;
 
   const Options& options() const { return options_; }
   Options& options() { return options_; }

@@ -15,10 +15,16 @@
 //   observation indexing a keyframe or point that does not exist) throws maskslam::InputError;
 // - the same problem given to the same backend yields the same result (fixed thread count).
 // Backends are held by value (movable), own an Options struct, and are called from one thread at a time.
+//
+// Optionally a backend also solves a 7-DoF pose graph (OptimizesPoseGraph below): optimize_pose_graph(
+// PoseGraphProblem&) moves the nodes not marked fixed and returns a PoseGraphSummary, under the same rules
+// (InputError only for a malformed problem). Loop closing needs it; with a backend without it (NoBackend, pure
+// visual odometry) the system runs without loop closing.
 
 #include <concepts>
 
 #include "maskslam/backend/bundle_problem.hpp"
+#include "maskslam/backend/pose_graph_problem.hpp"
 
 namespace maskslam {
 
@@ -50,6 +56,12 @@ inline constexpr bool kBackendOptimizesPose = requires(B& backend, PoseProblem& 
 template <class B>
 concept Backend = std::movable<B> && detail::kBackendHasOptions<B> && detail::kBackendOptimizesLocal<B> &&
     detail::kBackendOptimizesGlobal<B> && detail::kBackendOptimizesPose<B>;
+
+/// A Backend that can also correct a loop (see the top of concepts/backend.hpp).
+template <class B>
+concept OptimizesPoseGraph = requires(B& backend, PoseGraphProblem& graph) {
+  { backend.optimize_pose_graph(graph) } -> std::same_as<PoseGraphSummary>;
+};
 
 /// True when B models Backend; `static_assert(check_backend<B>())` instead reports which requirement
 /// failed, one line each.

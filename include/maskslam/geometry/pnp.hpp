@@ -20,6 +20,7 @@
 
 #include "maskslam/error.hpp"
 #include "maskslam/geometry/camera.hpp"
+#include "maskslam/geometry/damped_step.hpp"
 #include "maskslam/geometry/ransac.hpp"
 #include "maskslam/geometry/se3.hpp"
 
@@ -230,25 +231,16 @@ inline PoseRefinementResult refine_pose(const SE3d& T_camera_world, std::span<co
       H.noalias() += w * J.transpose() * J;
       g.noalias() += w * J.transpose() * r;
     }
-    bool improved = false;
-    for (int attempt = 0; attempt < 10 && !improved; ++attempt) {
-      Eigen::Matrix<double, 6, 6> damped = H;
-      damped.diagonal() += lambda * H.diagonal().cwiseMax(1e-12);
-      const Eigen::Matrix<double, 6, 1> step = damped.ldlt().solve(-g);
-      if (!step.allFinite()) break;
+    const bool improved = detail::levenberg_marquardt_step(H, g, lambda, 1e-12, [&](const auto& step) {
       const SE3d candidate = SE3d::exp(step) * result.T_camera_world;
       const double candidate_cost = detail::robust_pose_cost(candidate, points_world, observed, use, delta);
-      if (candidate_cost < cost) {
-        improved = true;
-        const double decrease = cost - candidate_cost;
-        result.T_camera_world = candidate;
-        cost = candidate_cost;
-        lambda = std::max(lambda / 10, 1e-12);
-        if (decrease < 1e-14 * cost || step.norm() < 1e-12) iteration = options.max_iterations;
-      } else {
-        lambda *= 10;
-      }
-    }
+      if (!(candidate_cost < cost)) return false;
+      const double decrease = cost - candidate_cost;
+      result.T_camera_world = candidate;
+      cost = candidate_cost;
+      if (decrease < 1e-14 * cost || step.norm() < 1e-12) iteration = options.max_iterations;
+      return true;
+    });
     if (!improved) break;
   }
   result.final_cost = cost;

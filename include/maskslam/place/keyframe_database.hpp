@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <set>
 #include <vector>
 
 #include "maskslam/place/vocabulary.hpp"
@@ -23,6 +24,9 @@ struct PlaceCandidate {
 
 class KeyframeDatabase {
  public:
+  /// A keyframe's group for the group score, e.g. its ten most covisible keyframes.
+  using Neighbours = std::function<std::vector<KeyFrameId>(KeyFrameId)>;
+
   /// Indexes (or re-indexes) the keyframe under every word of its bag.
   void add(KeyFrameId keyframe, const BowVector& bow);
   void erase(KeyFrameId keyframe);
@@ -34,10 +38,18 @@ class KeyframeDatabase {
   /// (e.g. the ten most covisible keyframes) that were scored too, by the group's summed score, and is
   /// replaced by the group's best keyframe. Groups scoring above 75 % of the best group are returned, best
   /// first (ties by keyframe id), each keyframe once.
-  std::vector<PlaceCandidate> relocalisation_candidates(
-      const BowVector& query, const std::function<std::vector<KeyFrameId>(KeyFrameId)>& neighbours) const;
+  std::vector<PlaceCandidate> relocalisation_candidates(const BowVector& query, const Neighbours& neighbours) const;
+  /// ORB-SLAM's loop query: the same selection among the keyframes not in `excluded` (the querying keyframe
+  /// and its covisible neighbours, which trivially look alike), keeping only those whose own score reaches
+  /// `min_score` (the querying keyframe's lowest score against its neighbours: a loop must look at least as
+  /// alike as what is seen together now).
+  std::vector<PlaceCandidate> loop_candidates(const BowVector& query, double min_score,
+                                              const std::set<KeyFrameId>& excluded, const Neighbours& neighbours) const;
 
  private:
+  std::vector<PlaceCandidate> candidates(const BowVector& query, double min_score, const std::set<KeyFrameId>& excluded,
+                                         const Neighbours& neighbours) const;
+
   std::map<WordId, std::vector<KeyFrameId>> inverted_;
   std::map<KeyFrameId, BowVector> bags_;
 };

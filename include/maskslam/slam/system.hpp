@@ -13,8 +13,8 @@
 ///   maskslam::write_tum_trajectory("trajectory.txt", slam.trajectory());
 ///
 /// With config.deterministic the whole pipeline runs inline on the calling thread and a run is
-/// bit-for-bit repeatable; by default local mapping runs on its own thread and segmentation beside
-/// feature extraction.
+/// bit-for-bit repeatable; by default local mapping and then loop closing run on their own thread, one
+/// keyframe after the other, and segmentation beside feature extraction.
 
 #include <chrono>
 #include <cmath>
@@ -39,6 +39,7 @@
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/local_mapper.hpp"
+#include "maskslam/slam/loop_closer.hpp"
 #include "maskslam/slam/map.hpp"
 #include "maskslam/slam/system_config.hpp"
 #include "maskslam/slam/track_result.hpp"
@@ -87,8 +88,10 @@ class System {
         vocabulary_(Vocabulary::load(config.vocabulary_path.empty() ? default_vocabulary_path() : config.vocabulary_path)),
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
         tracker_(map_, camera_, config_, BackendRef(backend_)),
-        mapper_(map_, camera_, config_.mapper, BackendRef(backend_)) {
+        mapper_(map_, camera_, config_.mapper, BackendRef(backend_)),
+        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_)) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
+    loop_closer_.set_correction_callback([this](const Map& map) { tracker_.follow_map(map); });
     if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
   }
 
@@ -151,6 +154,7 @@ class System {
     if (keyframe && config_.deterministic) {
       const auto mapping_start = std::chrono::steady_clock::now();
       mapper_.map_keyframe(*keyframe);
+      result.loop_closed = loop_closer_.process(*keyframe);
       result.mapping_ms = detail::milliseconds_since(mapping_start);
     } else if (keyframe) {
       std::lock_guard lock(queue_mutex_);
@@ -194,6 +198,8 @@ class System {
   const PinholeCamera& camera() const { return camera_; }
   const SystemConfig& config() const { return config_; }
   const LocalMapper& mapper() const { return mapper_; }
+  /// The loops closed so far. While the mapper thread runs, hold map().mutex() when reading it.
+  const LoopCloser& loop_closer() const { return loop_closer_; }
 
   S& segmenter() { return segmenter_; }
   R& rejector() { return rejector_; }
@@ -232,6 +238,7 @@ class System {
       mapper_busy_ = true;
       lock.unlock();
       mapper_.map_keyframe(id);
+      loop_closer_.process(id);
       lock.lock();
       mapper_busy_ = false;
     }
@@ -257,6 +264,7 @@ class System {
   Map map_;
   Tracker tracker_;
   LocalMapper mapper_;
+  LoopCloser loop_closer_;
   OrbFeatures previous_features_;
   std::optional<double> previous_timestamp_;
   std::uint64_t frame_index_ = 0;

@@ -67,11 +67,36 @@ struct MapperOptions {
   double max_parallax_cosine = 0.9998;
 };
 
+/// Loop closing in the ORB-SLAM2 manner (slam/loop_closer.hpp). It needs a backend that solves pose graphs
+/// (OptimizesPoseGraph, concepts/backend.hpp); with one that does not it stays off whatever `enabled` says.
+struct LoopClosingOptions {
+  bool enabled = true;
+  /// Consecutive keyframes whose candidate groups must overlap before a candidate is tested (ORB-SLAM: 3):
+  /// one keyframe that happens to look like an old place is not a loop.
+  int consistency = 3;
+  /// Keyframes the map must hold, and keyframes since the last closed loop, before loops are looked for.
+  int min_keyframes = 10;
+  /// Descriptor matches between the two keyframes' map points needed to try a similarity, and inliers of it.
+  int min_matches = 20;
+  int min_sim3_inliers = 20;
+  /// Matches of the loop keyframe's neighbourhood, projected with the similarity, needed to accept the loop.
+  int min_loop_matches = 40;
+  /// A loop may move the current keyframe by at most this fraction of the keyframe path travelled since the
+  /// loop keyframe. Repeated texture makes places a few metres apart match with a consistent similarity; on the
+  /// synthetic worlds such false loops asked for 91-98 % of the way travelled, the true one for 1 %.
+  double max_correction_ratio = 0.2;
+  /// Covisibility weight (shared points) from which an edge joins the essential graph (ORB-SLAM: 100).
+  int essential_min_shared = 100;
+  /// Bundle adjustment over the whole map after the pose graph, as ORB-SLAM2 does.
+  bool global_ba_after_loop = true;
+};
+
 /// Everything System needs besides the camera and the policies.
 struct SystemConfig {
   OrbExtractorOptions extractor;
   TrackerOptions tracker;
   MapperOptions mapper;
+  LoopClosingOptions loop;
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
   /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area
@@ -86,7 +111,7 @@ struct SystemConfig {
   /// relocalisation. Empty: default_vocabulary_path(), the one shipped in models/.
   std::string vocabulary_path;
 
-  /// Throws InputError naming the first tracker, mapper or fps setting outside its range (a NaN included);
+  /// Throws InputError naming the first tracker, mapper, loop or fps setting outside its range (a NaN included);
   /// the extractor's options are checked by OrbExtractor. System calls it.
   void validate() const;
 };

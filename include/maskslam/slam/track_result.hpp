@@ -30,8 +30,11 @@ struct TrackResult {
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
   bool new_keyframe = false;
+  /// Loop closing, run inline (deterministic mode only), closed a loop at this frame's keyframe; the threaded
+  /// mapper's loops are in System::loop_closer().closures().
+  bool loop_closed = false;
   /// Wall time of the whole call and of its parts, milliseconds. tracking_ms is the pose estimation and
-  /// keyframe decision alone; mapping_ms is local mapping run inline, which only the deterministic mode does
+  /// keyframe decision alone; mapping_ms is local mapping and loop closing run inline, which only the deterministic mode does
   /// (the threaded mapper works beside the tracker and is not part of any frame's time).
   double total_ms = 0.0;
   double segmentation_ms = 0.0;

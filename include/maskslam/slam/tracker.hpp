@@ -32,6 +32,9 @@ class Tracker {
   void keyframe_inserted(KeyFrameId id);
   /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
   void reanchor(const KeyFrame& culled, const Map& map);
+  /// Moves the last frame with its reference keyframe after loop closing moved the keyframes (map locked by
+  /// the caller), so the motion model predicts from where the map now is.
+  void follow_map(const Map& map);
 
   TrackingState state() const { return state_; }
   /// Every tracked frame, T_world_camera, in timestamp order.

@@ -1,0 +1,93 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "maskslam/geometry/camera.hpp"
+#include "maskslam/geometry/sim3.hpp"
+#include "maskslam/slam/backend_ref.hpp"
+#include "maskslam/slam/map.hpp"
+#include "maskslam/slam/system_config.hpp"
+
+namespace maskslam {
+
+/// One closed loop: the keyframe that saw the old place again, the old keyframe it matched, and the
+/// similarity between them that the correction applied.
+struct LoopClosure {
+  KeyFrameId current = 0;
+  KeyFrameId loop = 0;
+  /// S_current_loop: loop-keyframe camera coordinates into the current keyframe's, before correction.
+  /// Its scale is the scale drift accumulated around the loop.
+  Sim3d S_current_loop;
+  int sim3_inliers = 0;
+  /// Matches of the loop neighbourhood's points in the current keyframe, the Sim3 inliers included.
+  int loop_matches = 0;
+  /// Pose-graph cost before and after, and whether the global bundle adjustment afterwards ran.
+  double graph_initial_cost = 0.0;
+  double graph_final_cost = 0.0;
+  bool global_ba = false;
+};
+
+/// ORB-SLAM2's loop closing, run on each keyframe after local mapping:
+/// 1. Detection: the keyframe database proposes keyframes outside the current one's covisible neighbourhood
+///    that look at least as alike as its weakest neighbour; a proposal counts once the groups (keyframe and
+///    covisible neighbours) proposed for `consistency` consecutive keyframes overlap.
+/// 2. Geometry: descriptor matches between the two keyframes' map points give a similarity by RANSAC and
+///    reprojection refinement (geometry/sim3_solver.hpp); then the loop keyframe's neighbourhood is
+///    projected into the current keyframe with it, and enough matches accept the loop.
+/// 3. Correction: the current keyframe's neighbourhood and its points move by the similarity, duplicate
+///    points on both sides of the loop are fused, the essential graph (spanning tree, loop edges, strong
+///    covisibility) is optimised as a 7-DoF pose graph with the loop keyframe fixed, every point follows
+///    its reference keyframe, and a global bundle adjustment finishes.
+/// The map is locked for detection and correction and released while the global bundle adjustment solves.
+class LoopCloser {
+ public:
+  /// Called, with the map locked, after the keyframes moved, so the tracker can move its last frame along.
+  using CorrectionCallback = std::function<void(const Map& map)>;
+
+  LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend);
+
+  /// Looks for a loop at the keyframe (already locally mapped) and closes it; returns whether it did.
+  /// Does nothing when disabled or when the backend cannot solve pose graphs.
+  bool process(KeyFrameId keyframe);
+
+  void set_correction_callback(CorrectionCallback callback) { on_correction_ = std::move(callback); }
+  /// Whether process() can close loops: enabled, and the backend solves pose graphs.
+  bool active() const { return options_.enabled && backend_.optimizes_pose_graph(); }
+  const std::vector<LoopClosure>& closures() const { return closures_; }
+
+ private:
+  struct Group {
+    std::set<KeyFrameId> keyframes;
+    int consistency = 0;
+  };
+  struct Candidate {
+    KeyFrameId keyframe = 0;
+    Sim3d S_current_loop;
+    int sim3_inliers = 0;
+    /// (keypoint of the current keyframe, loop-side map point) for every accepted match.
+    std::vector<std::pair<int, MapPointId>> matches;
+  };
+
+  std::vector<KeyFrameId> detect(KeyFrameId current);
+  bool verify(KeyFrameId current, KeyFrameId loop, Candidate& candidate) const;
+  LoopClosure correct(KeyFrameId current, const Candidate& candidate);
+  void optimize_global_map();
+
+  Map& map_;
+  PinholeCamera camera_;
+  LoopClosingOptions options_;
+  BackendRef backend_;
+  CorrectionCallback on_correction_;
+  std::vector<Group> groups_;
+  /// Loop edges of the loops closed so far; they stay in every later essential graph.
+  std::vector<std::pair<KeyFrameId, KeyFrameId>> loop_edges_;
+  std::vector<LoopClosure> closures_;
+  std::optional<KeyFrameId> last_loop_keyframe_;
+};
+
+}  // namespace maskslam

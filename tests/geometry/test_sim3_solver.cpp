@@ -1,0 +1,127 @@
+#include <catch2/catch.hpp>
+
+#include <random>
+#include <vector>
+
+#include "maskslam/geometry/sim3_solver.hpp"
+
+namespace {
+
+using maskslam::Sim3d;
+using maskslam::Sim3Match;
+
+const maskslam::Sim3Intrinsics kCamera{500.0, 500.0, 320.0, 240.0};
+
+Eigen::Vector2d pixel_of(const Eigen::Vector3d& x) {
+  return {kCamera.fx * x.x() / x.z() + kCamera.cx, kCamera.fy * x.y() / x.z() + kCamera.cy};
+}
+
+// Points 2-6 m in front of camera 2 and seen by camera 1 through S_12 (a loop seen again after scale drift
+// of 1.3 and a turn of about 0.2 rad), with `noise` pixels on the keypoints and the last `outliers` matches
+// paired with a wrong point of keyframe 1.
+std::vector<Sim3Match> make_matches(const Sim3d& S_12, int count, double noise, int outliers, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> lateral(-1.5, 1.5);
+  std::uniform_real_distribution<double> depth(2.0, 6.0);
+  std::normal_distribution<double> pixel_noise(0.0, noise);
+  std::vector<Sim3Match> matches;
+  while (int(matches.size()) < count) {
+    const double z = depth(rng);
+    const Eigen::Vector3d x2(lateral(rng) * z / 3.0, lateral(rng) * z / 4.0, z);
+    const Eigen::Vector3d x1 = S_12 * x2;
+    if (x1.z() <= 0.5) continue;
+    Sim3Match m;
+    m.x1 = x1;
+    m.x2 = x2;
+    m.pixel1 = pixel_of(x1) + Eigen::Vector2d(pixel_noise(rng), pixel_noise(rng));
+    m.pixel2 = pixel_of(x2) + Eigen::Vector2d(pixel_noise(rng), pixel_noise(rng));
+    matches.push_back(m);
+  }
+  for (int k = 0; k < outliers; ++k) {
+    Sim3Match& m = matches[std::size_t(count - 1 - k)];
+    const Sim3Match& other = matches[std::size_t(k * 7 % (count - outliers))];
+    m.x1 = other.x1;
+    m.pixel1 = other.pixel1;
+  }
+  return matches;
+}
+
+Sim3d loop_similarity() {
+  Eigen::Matrix<double, 7, 1> xi;
+  xi << 0.4, -0.2, 0.3, 0.05, 0.2, -0.03, std::log(1.3);
+  return Sim3d::exp(xi);
+}
+
+double rotation_error(const Sim3d& a, const Sim3d& b) { return a.quaternion().angularDistance(b.quaternion()); }
+
+}  // namespace
+
+TEST_CASE("estimate_sim3 recovers the similarity exactly from noise-free matches", "[sim3_solver]") {
+  const Sim3d truth = loop_similarity();
+  const std::vector<Sim3Match> matches = make_matches(truth, 60, 0.0, 0, 1);
+  const maskslam::Sim3Estimate estimate = maskslam::estimate_sim3(matches, kCamera, 20);
+  REQUIRE(estimate.success);
+  CHECK(estimate.num_inliers == 60);
+  CHECK(estimate.S_12.scale() == Approx(1.3).epsilon(1e-9));
+  CHECK(rotation_error(estimate.S_12, truth) < 1e-9);
+  CHECK((estimate.S_12.translation() - truth.translation()).norm() < 1e-8);
+}
+
+TEST_CASE("estimate_sim3 with noisy keypoints and a third of the matches wrong", "[sim3_solver]") {
+  const Sim3d truth = loop_similarity();
+  const std::vector<Sim3Match> matches = make_matches(truth, 90, 1.0, 30, 2);
+  const maskslam::Sim3Estimate estimate = maskslam::estimate_sim3(matches, kCamera, 20);
+  REQUIRE(estimate.success);
+  // The 60 true matches and none of the wrong ones.
+  int true_inliers = 0;
+  for (int i = 0; i < 60; ++i) true_inliers += estimate.inliers[std::size_t(i)];
+  int false_inliers = 0;
+  for (int i = 60; i < 90; ++i) false_inliers += estimate.inliers[std::size_t(i)];
+  CHECK(true_inliers >= 57);
+  CHECK(false_inliers == 0);
+  CHECK(estimate.S_12.scale() == Approx(1.3).epsilon(0.01));
+  CHECK(rotation_error(estimate.S_12, truth) < 0.005);
+  CHECK((estimate.S_12.translation() - truth.translation()).norm() < 0.02);
+}
+
+TEST_CASE("refine_sim3 reduces the error of a perturbed start by reprojection", "[sim3_solver]") {
+  const Sim3d truth = loop_similarity();
+  const std::vector<Sim3Match> matches = make_matches(truth, 80, 0.5, 0, 3);
+  Eigen::Matrix<double, 7, 1> nudge;
+  nudge << 0.01, 0.01, -0.01, 0.002, -0.002, 0.002, 0.005;
+  const Sim3d start = Sim3d::exp(nudge) * truth;
+  const maskslam::Sim3Estimate refined = maskslam::refine_sim3(start, matches, kCamera, {});
+  REQUIRE(refined.success);
+  CHECK(refined.num_inliers == 80);
+  // The start is off by 0.5 % in scale and 0.2 degrees; half a pixel of noise leaves about 0.2 % of scale.
+  CHECK(std::abs(refined.S_12.scale() - 1.3) < 0.5 * std::abs(start.scale() - 1.3));
+  CHECK(rotation_error(refined.S_12, truth) < 0.2 * rotation_error(start, truth));
+  CHECK((refined.S_12.translation() - truth.translation()).norm() <
+        0.5 * (start.translation() - truth.translation()).norm());
+}
+
+TEST_CASE("estimate_sim3 fails cleanly on too few or inconsistent matches", "[sim3_solver]") {
+  const Sim3d truth = loop_similarity();
+  std::vector<Sim3Match> matches = make_matches(truth, 2, 0.0, 0, 4);
+  CHECK_FALSE(maskslam::estimate_sim3(matches, kCamera, 20).success);
+  CHECK(maskslam::estimate_sim3(matches, kCamera, 20).inliers.size() == 2);
+  // Every keyframe-1 point shuffled: no similarity explains 20 of them.
+  matches = make_matches(truth, 60, 0.0, 0, 5);
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    const std::size_t j = (i * 17 + 5) % matches.size();
+    std::swap(matches[i].x1, matches[j].x1);
+    std::swap(matches[i].pixel1, matches[j].pixel1);
+  }
+  CHECK_FALSE(maskslam::estimate_sim3(matches, kCamera, 20).success);
+  // Collinear points fix no rotation about their line.
+  std::vector<Sim3Match> line;
+  for (int i = 0; i < 10; ++i) {
+    Sim3Match m;
+    m.x2 = Eigen::Vector3d(0.1 * i, 0.0, 3.0);
+    m.x1 = truth * m.x2;
+    m.pixel1 = pixel_of(m.x1);
+    m.pixel2 = pixel_of(m.x2);
+    line.push_back(m);
+  }
+  CHECK_FALSE(maskslam::estimate_sim3(line, kCamera, 5).success);
+}
