@@ -13,6 +13,7 @@
 
 #include "maskslam/backend/reprojection_error.hpp"
 #include "maskslam/error.hpp"
+#include "solver_summary.hpp"
 
 namespace maskslam {
 namespace {
@@ -226,10 +227,7 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
 
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
-  result.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
-  result.initial_cost = summary.initial_cost;
-  result.final_cost = summary.final_cost;
-  result.usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
+  detail::take_solver_summary(summary, result);
   if (!result.usable) parameters = saved;
   return result;
 }

@@ -2,11 +2,13 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
 
 #include "maskslam/backend/ceres_backend.hpp"
+#include "solver_summary.hpp"
 
 namespace maskslam {
 namespace {
@@ -105,10 +107,7 @@ PoseGraphSummary CeresBackend::optimize_pose_graph(PoseGraphProblem& graph) cons
                                    : ceres::DENSE_NORMAL_CHOLESKY;
   ceres::Solver::Summary solved;
   ceres::Solve(options, &problem, &solved);
-  summary.iterations = solved.num_successful_steps + solved.num_unsuccessful_steps;
-  summary.initial_cost = solved.initial_cost;
-  summary.final_cost = solved.final_cost;
-  summary.usable = solved.IsSolutionUsable() && std::isfinite(solved.final_cost);
+  detail::take_solver_summary(solved, summary);
   if (!summary.usable) return summary;
   for (std::size_t n = 0; n < blocks.size(); ++n) {
     if (!graph.nodes[n].fixed && added[n]) graph.nodes[n].S_camera_world = from_block(blocks[n]);

@@ -100,8 +100,9 @@ bool LoopCloser::process(KeyFrameId keyframe) {
     last_loop_keyframe_ = keyframe;
   }
   if (options_.global_ba_after_loop) {
-    optimize_global_map();
-    closures_.back().global_ba = true;
+    const bool solved = optimize_global_map();
+    std::lock_guard lock(map_.mutex());
+    closures_.back().global_ba = solved;
   }
   return true;
 }
@@ -371,11 +372,11 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
   return closure;
 }
 
-void LoopCloser::optimize_global_map() {
+bool LoopCloser::optimize_global_map() {
   detail::MapBundle bundle;
   {
     std::lock_guard lock(map_.mutex());
-    if (map_.keyframe_count() < 2) return;
+    if (map_.keyframe_count() < 2) return false;
     std::vector<KeyFrameId> all;
     for (const auto& [id, keyframe] : map_.keyframes()) all.push_back(id);
     bundle = detail::build_bundle(map_, camera_, all, {all.front()});
@@ -384,6 +385,7 @@ void LoopCloser::optimize_global_map() {
   std::lock_guard lock(map_.mutex());
   detail::apply_bundle(map_, bundle, summary);
   if (on_correction_) on_correction_(map_);
+  return summary.usable;
 }
 
 }  // namespace maskslam

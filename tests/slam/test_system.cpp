@@ -305,8 +305,12 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   INFO("ATE without loop closing " << open_rmse << ", with " << closed_rmse << ", one lap " << closed.path_length);
   CHECK(open.loops.empty());
   REQUIRE(closed.loops.size() == 1);
+  // The old place is the start: a keyframe of the first lap's first 40 frames (about 4 frames a keyframe).
+  CHECK(closed.loops[0].loop <= 10);
+  CHECK(closed.loops[0].sim3_inliers >= 20);
+  CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
   // Measured: 0.000900 without, 0.000545 with (39 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes with 35 of 36 matches Sim3 inliers.
+  // second lap's first keyframes (keyframe 76 with 0) with 35 of 36 matches Sim3 inliers.
   CHECK(closed_rmse < 0.75 * open_rmse);
 }

@@ -26,7 +26,8 @@ struct LoopClosure {
   int sim3_inliers = 0;
   /// Matches of the loop neighbourhood's points in the current keyframe, the Sim3 inliers included.
   int loop_matches = 0;
-  /// Pose-graph cost before and after, and whether the global bundle adjustment afterwards ran.
+  /// Pose-graph cost before and after, and whether the global bundle adjustment afterwards gave a usable
+  /// solution.
   double graph_initial_cost = 0.0;
   double graph_final_cost = 0.0;
   bool global_ba = false;
@@ -76,7 +77,8 @@ class LoopCloser {
   std::vector<KeyFrameId> detect(KeyFrameId current);
   bool verify(KeyFrameId current, KeyFrameId loop, Candidate& candidate) const;
   LoopClosure correct(KeyFrameId current, const Candidate& candidate);
-  void optimize_global_map();
+  /// Global BA with the map released while it solves; returns whether the solution was usable.
+  bool optimize_global_map();
 
   Map& map_;
   PinholeCamera camera_;
