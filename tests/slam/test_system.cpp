@@ -277,13 +277,24 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   options.height = 480;
   options.path = CameraPath::Loop;
   const World world = make_world("endoscope", options);
+  // Rendered once for both runs: rendering costs as much as tracking here.
+  struct Shot {
+    cv::Mat image;
+    cv::Mat mask;
+    SE3d T_world_camera;
+  };
+  std::vector<Shot> shots;
+  for (int i = 0; i < kLap; ++i) {
+    const RenderedFrame frame = world.render(i);
+    shots.push_back({frame.image, frame.mask, frame.T_world_camera});
+  }
   const auto drive = [&](bool loop_closing) {
     SystemConfig config = deterministic_config(world, 1000);
     config.loop.enabled = loop_closing;
     System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
     RunSummary summary;
     for (int k = 0; k < kLap + kSecondLap; ++k) {
-      const RenderedFrame frame = world.render(k % kLap);
+      const Shot& frame = shots[std::size_t(k % kLap)];
       const double timestamp = world.timestamp(k);
       summary.ground_truth.push_back({timestamp, frame.T_world_camera});
       const TrackResult result = slam.track(frame.image, timestamp, &frame.mask);
