@@ -14,8 +14,6 @@
 namespace maskslam {
 namespace {
 
-// A loop candidate's group for the database's group score: itself and its ten most covisible keyframes.
-constexpr std::size_t kPlaceGroupSize = 10;
 // ORB-SLAM searches 10 octave-scaled pixels around the projections of the loop neighbourhood.
 constexpr float kLoopSearchRadius = 10.0f;
 // The similarity's RANSAC is seeded, so loop closing is as repeatable as the rest of the pipeline.

@@ -21,9 +21,6 @@ constexpr int kGuidedDistance = 100;
 constexpr std::size_t kMaxLocalKeyframes = 80;
 constexpr std::size_t kLocalNeighbours = 10;
 
-// A relocalisation candidate speaks for itself and this many of its most covisible keyframes (ORB-SLAM).
-constexpr std::size_t kPlaceGroupSize = 10;
-
 }  // namespace
 
 Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend)

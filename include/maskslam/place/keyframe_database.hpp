@@ -15,6 +15,9 @@
 
 namespace maskslam {
 
+/// How many of its most covisible keyframes a candidate speaks for in the group score (ORB-SLAM: 10).
+inline constexpr std::size_t kPlaceGroupSize = 10;
+
 struct PlaceCandidate {
   KeyFrameId keyframe = 0;
   /// bow_similarity of the keyframe to the query, and that summed over its covisible group.
