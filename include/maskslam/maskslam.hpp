@@ -21,6 +21,7 @@
 #include "maskslam/geometry/pnp.hpp"
 #include "maskslam/geometry/se3.hpp"
 #include "maskslam/geometry/sim3.hpp"
+#include "maskslam/geometry/sim3_solver.hpp"
 #include "maskslam/geometry/triangulation.hpp"
 #include "maskslam/geometry/two_view.hpp"
 #include "maskslam/geometry/umeyama.hpp"
