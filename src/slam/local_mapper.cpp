@@ -247,9 +247,7 @@ void LocalMapper::cull_redundant_keyframes(KeyFrameId current) {
 void LocalMapper::optimize_global() {
   std::lock_guard lock(map_.mutex());
   if (map_.keyframe_count() < 2) return;
-  std::vector<KeyFrameId> all;
-  for (const auto& [id, keyframe] : map_.keyframes()) all.push_back(id);
-  detail::MapBundle bundle = detail::build_bundle(map_, camera_, all, {all.front()});
+  detail::MapBundle bundle = detail::build_global_bundle(map_, camera_);
   detail::apply_bundle(map_, bundle, backend_.optimize_global(bundle.problem));
 }
 

@@ -375,9 +375,7 @@ bool LoopCloser::optimize_global_map() {
   {
     std::lock_guard lock(map_.mutex());
     if (map_.keyframe_count() < 2) return false;
-    std::vector<KeyFrameId> all;
-    for (const auto& [id, keyframe] : map_.keyframes()) all.push_back(id);
-    bundle = detail::build_bundle(map_, camera_, all, {all.front()});
+    bundle = detail::build_global_bundle(map_, camera_);
   }
   const BundleSummary summary = backend_.optimize_global(bundle.problem);
   std::lock_guard lock(map_.mutex());

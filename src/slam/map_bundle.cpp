@@ -45,6 +45,13 @@ MapBundle build_bundle(const Map& map, const PinholeCamera& camera, const std::v
   return bundle;
 }
 
+MapBundle build_global_bundle(const Map& map, const PinholeCamera& camera) {
+  if (map.keyframe_count() < 2) return {};
+  std::vector<KeyFrameId> all;
+  for (const auto& [id, keyframe] : map.keyframes()) all.push_back(id);
+  return build_bundle(map, camera, all, {all.front()});
+}
+
 int apply_bundle(Map& map, const MapBundle& bundle, const BundleSummary& summary) {
   if (!summary.usable) return 0;
   for (std::size_t k = 0; k < bundle.keyframe_ids.size(); ++k) {

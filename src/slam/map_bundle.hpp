@@ -22,6 +22,10 @@ struct MapBundle {
 MapBundle build_bundle(const Map& map, const PinholeCamera& camera, const std::vector<KeyFrameId>& free_keyframes,
                        const std::vector<KeyFrameId>& fixed_ids);
 
+/// Every keyframe free but the oldest, which pins the gauge: the global bundle adjustment's problem. Empty
+/// when the map holds fewer than two keyframes.
+MapBundle build_global_bundle(const Map& map, const PinholeCamera& camera);
+
 /// Writes the solution back for the keyframes and points that still exist and erases the observations the
 /// backend judged outliers. Returns the number of observations erased.
 int apply_bundle(Map& map, const MapBundle& bundle, const BundleSummary& summary);

@@ -183,11 +183,15 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
       constexpr double kStep = 1e-6;
       std::array<Sim3d, 7> plus;
       std::array<Sim3d, 7> minus;
+      std::array<Sim3d, 7> plus_inverse;
+      std::array<Sim3d, 7> minus_inverse;
       for (int d = 0; d < 7; ++d) {
         Eigen::Matrix<double, 7, 1> delta = Eigen::Matrix<double, 7, 1>::Zero();
         delta[d] = kStep;
         plus[std::size_t(d)] = Sim3d::exp(delta) * S;
         minus[std::size_t(d)] = Sim3d::exp(-delta) * S;
+        plus_inverse[std::size_t(d)] = plus[std::size_t(d)].inverse();
+        minus_inverse[std::size_t(d)] = minus[std::size_t(d)].inverse();
       }
       bool finite = true;
       for (std::size_t i = 0; i < matches.size() && finite; ++i) {
@@ -199,8 +203,8 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
         }
         Eigen::Matrix<double, 4, 7> J;
         for (std::size_t d = 0; d < 7 && finite; ++d) {
-          const auto ep = detail::sim3_match_error(plus[d], plus[d].inverse(), matches[i], k);
-          const auto em = detail::sim3_match_error(minus[d], minus[d].inverse(), matches[i], k);
+          const auto ep = detail::sim3_match_error(plus[d], plus_inverse[d], matches[i], k);
+          const auto em = detail::sim3_match_error(minus[d], minus_inverse[d], matches[i], k);
           if (!ep || !em) {
             finite = false;
             break;
