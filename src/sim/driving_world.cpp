@@ -2,6 +2,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
@@ -20,6 +21,7 @@ constexpr double kParkingOffset = 4.7;
 constexpr double kLaneLine = 3.5;
 constexpr double kCameraHeight = 1.4;
 constexpr double kCameraSpeed = 9.0;
+constexpr double kCornerControl = 8.0;   // route control points this far before and after an intersection
 constexpr double kCellRange = 140.0;     // cells further than this are not built into a frame
 constexpr double kSunElevation = 0.85;
 
@@ -481,7 +483,7 @@ class DrivingModel : public SceneModel {
       const Eigen::Vector2d& b = nodes[(k + 1) % nodes.size()];
       const Eigen::Vector2d d = (b - a).normalized();
       const Eigen::Vector2d offset = lane(a, b);
-      for (const double f : {8.0, kBlock / 2, kBlock - 8.0}) {
+      for (const double f : {kCornerControl, kBlock / 2, kBlock - kCornerControl}) {
         const Eigen::Vector2d p = a + f * d + offset;
         points.emplace_back(p.x(), p.y(), 0.0);
       }
@@ -535,6 +537,23 @@ class DrivingModel : public SceneModel {
     }
   }
 
+  // Whether the route turns at the intersection `node`, on its pass nearest to the camera at s_camera: the
+  // directions of travel a corner's length before and after the route's closest approach to the node.
+  bool turns_at(const Eigen::Vector3d& node, double s_camera) const {
+    double s_node = s_camera;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (double s = s_camera - kBlock; s <= s_camera + kBlock; s += 0.5) {
+      const double d = (route_.position(s) - node).head<2>().squaredNorm();
+      if (d < nearest) {
+        nearest = d;
+        s_node = s;
+      }
+    }
+    const Eigen::Vector3d before = route_.tangent(s_node - 1.5 * kCornerControl);
+    const Eigen::Vector3d after = route_.tangent(s_node + 1.5 * kCornerControl);
+    return before.head<2>().dot(after.head<2>()) < 0.5;
+  }
+
   CarPose on_route(double s, double lateral) const {
     const Eigen::Vector3d p = route_.position(s);
     Eigen::Vector3d heading = route_.tangent(s);
@@ -583,6 +602,10 @@ class DrivingModel : public SceneModel {
           const CarPose at = on_route(s_camera + 8.0, 0.0);
           const Eigen::Vector3d node(kBlock * std::round(at.position.x() / kBlock),
                                      kBlock * std::round(at.position.y() / kBlock), 0.0);
+          // Where the route turns, both streets the car could cross on carry the camera (one before the
+          // corner, one after), and the camera drove through it there; only a straight crossing has a
+          // street of its own.
+          if (turns_at(node, s_camera)) break;
           const Eigen::Vector3d across = std::abs(at.heading.x()) > std::abs(at.heading.y())
                                              ? Eigen::Vector3d(0, phase < 0.5 ? 1 : -1, 0)
                                              : Eigen::Vector3d(phase < 0.5 ? 1 : -1, 0, 0);

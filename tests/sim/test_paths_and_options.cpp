@@ -75,6 +75,28 @@ TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[
   }
 }
 
+// A crossing car once drove along the camera's own lane where the loop turns, and the camera passed
+// through it (seed 11, frames 102-109 of the loop: eight frames inside the car). The van ahead keeps 3 m.
+TEST_CASE("driving: no moving object comes within 2 m of the camera, on either path, for several seeds", "[sim]") {
+  for (const CameraPath path : {CameraPath::Open, CameraPath::Loop}) {
+    for (const std::uint64_t seed : {1u, 5u, 11u}) {
+      WorldOptions options = testing::small_options(160, 120, 600);
+      options.path = path;
+      options.seed = seed;
+      const World world = make_world("driving", options);
+      for (int frame = 0; frame < 600; frame += 3) {
+        const RenderedFrame rendered = world.render(frame);
+        cv::Mat on_objects = rendered.instances > 0;
+        double nearest = 0.0;
+        cv::minMaxLoc(rendered.depth, &nearest, nullptr, nullptr, nullptr, on_objects & (rendered.depth > 0));
+        INFO((path == CameraPath::Loop ? "loop" : "open") << " seed " << seed << " frame " << frame
+                                                          << ": nearest moving surface " << nearest << " m");
+        if (cv::countNonZero(on_objects) > 0) CHECK(nearest > 2.0);
+      }
+    }
+  }
+}
+
 TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
   WorldOptions options;
   options.width = 0;
