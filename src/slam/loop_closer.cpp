@@ -363,8 +363,12 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
     map_.point(id).position_world = position;
     map_.update_normal_and_depth(id);
   }
+  // The correction took each keyframe from its rigid pose (scale 1) to its node, so the node's scale is what
+  // it did to the keyframe's surroundings: the points around it now lie 1/scale as far from it.
   for (std::size_t n = 0; n < node_ids.size(); ++n) {
-    map_.keyframe(node_ids[n]).T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
+    KeyFrame& keyframe = map_.keyframe(node_ids[n]);
+    keyframe.T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
+    keyframe.geometry_scale /= graph.nodes[n].S_camera_world.scale();
   }
   if (on_correction_) on_correction_(map_);
   return closure;

@@ -100,8 +100,9 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   if (last_frame_ && last_frame_->has_pose) velocity_ = frame.T_camera_world * last_frame_->T_camera_world.inverse();
   {
     std::lock_guard records_lock(records_mutex_);
-    records_.push_back({frame.timestamp, reference_keyframe_,
-                        frame.T_camera_world * map_.keyframe(reference_keyframe_).T_camera_world.inverse()});
+    const KeyFrame& reference = map_.keyframe(reference_keyframe_);
+    records_.push_back({frame.timestamp, reference_keyframe_, frame.T_camera_world * reference.T_camera_world.inverse(),
+                        reference.geometry_scale});
   }
   result.state = TrackingState::Ok;
   result.T_world_camera = frame.T_camera_world.inverse();
@@ -114,7 +115,14 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
 
 void Tracker::keyframe_inserted(KeyFrameId id) {
   reference_keyframe_ = id;
-  if (last_frame_) last_keyframe_frame_ = last_frame_->index;
+  if (!last_frame_) return;
+  last_keyframe_frame_ = last_frame_->index;
+  // The frame became that keyframe: stored as the keyframe itself, it takes every later correction of the
+  // keyframe's pose exactly, where an offset from an older keyframe would not.
+  std::lock_guard lock(records_mutex_);
+  if (!records_.empty() && records_.back().timestamp == last_frame_->timestamp) {
+    records_.back() = {last_frame_->timestamp, id, SE3d(), map_.keyframe(id).geometry_scale};
+  }
 }
 
 TrackResult Tracker::initialize(Frame& frame) {
@@ -220,8 +228,8 @@ TrackResult Tracker::initialize(Frame& frame) {
   initialization_frame_ = frame.index;
   {
     std::lock_guard records_lock(records_mutex_);
-    records_.push_back({reference.timestamp, first, SE3d()});
-    records_.push_back({frame.timestamp, second, SE3d()});
+    records_.push_back({reference.timestamp, first, SE3d(), map_.keyframe(first).geometry_scale});
+    records_.push_back({frame.timestamp, second, SE3d(), map_.keyframe(second).geometry_scale});
   }
   velocity_.reset();
   init_reference_.reset();
@@ -498,25 +506,42 @@ bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
   return (timeout || mapper_idle) && weak;
 }
 
+SE3d Tracker::offset_now(const FrameRecord& record, const KeyFrame& reference) {
+  SE3d offset = record.T_camera_reference;
+  offset.translation() *= reference.geometry_scale / record.reference_scale;
+  return offset;
+}
+
 void Tracker::reanchor(const KeyFrame& culled, const Map& map) {
   if (!culled.has_parent || !map.has_keyframe(culled.parent)) return;
-  const SE3d T_culled_parent = culled.T_camera_world * map.keyframe(culled.parent).T_camera_world.inverse();
+  const KeyFrame& parent = map.keyframe(culled.parent);
+  const SE3d T_culled_parent = culled.T_camera_world * parent.T_camera_world.inverse();
   std::lock_guard lock(records_mutex_);
   for (FrameRecord& record : records_) {
     if (record.reference != culled.id) continue;
+    record.T_camera_reference = offset_now(record, culled) * T_culled_parent;
     record.reference = culled.parent;
-    record.T_camera_reference = record.T_camera_reference * T_culled_parent;
+    record.reference_scale = parent.geometry_scale;
   }
   if (reference_keyframe_ == culled.id) reference_keyframe_ = culled.parent;
 }
 
 void Tracker::follow_map(const Map& map) {
-  if (!last_frame_ || !last_frame_->has_pose) return;
   std::lock_guard lock(records_mutex_);
+  double last_rescale = 1.0;
+  for (FrameRecord& record : records_) {
+    if (!map.has_keyframe(record.reference)) continue;
+    const KeyFrame& reference = map.keyframe(record.reference);
+    last_rescale = reference.geometry_scale / record.reference_scale;
+    record.T_camera_reference = offset_now(record, reference);
+    record.reference_scale = reference.geometry_scale;
+  }
+  if (!last_frame_ || !last_frame_->has_pose) return;
   if (records_.empty() || records_.back().timestamp != last_frame_->timestamp) return;
   const FrameRecord& record = records_.back();
   if (!map.has_keyframe(record.reference)) return;
   last_frame_->T_camera_world = record.T_camera_reference * map.keyframe(record.reference).T_camera_world;
+  if (velocity_) velocity_->translation() *= last_rescale;
 }
 
 Trajectory Tracker::trajectory() const {
@@ -526,7 +551,8 @@ Trajectory Tracker::trajectory() const {
   trajectory.reserve(records_.size());
   for (const FrameRecord& record : records_) {
     if (!map_.has_keyframe(record.reference)) continue;
-    const SE3d T_camera_world = record.T_camera_reference * map_.keyframe(record.reference).T_camera_world;
+    const KeyFrame& reference = map_.keyframe(record.reference);
+    const SE3d T_camera_world = offset_now(record, reference) * reference.T_camera_world;
     trajectory.push_back({record.timestamp, T_camera_world.inverse()});
   }
   return trajectory;

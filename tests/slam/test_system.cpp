@@ -26,6 +26,7 @@ struct RunSummary {
   std::size_t frames_after_init = 0;
   double path_length = 0.0;
   std::vector<LoopClosure> loops;
+  Trajectory keyframes;
 };
 
 WorldOptions small_world(int frames, bool moving) {
@@ -304,6 +305,7 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
     slam.finish();
     summary.loops = slam.loop_closer().closures();
     summary.trajectory = slam.trajectory();
+    summary.keyframes = slam.keyframe_trajectory();
     for (int i = 1; i < kLap; ++i) {
       summary.path_length += (world.T_world_camera(i).translation() - world.T_world_camera(i - 1).translation()).norm();
     }
@@ -313,7 +315,9 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   const RunSummary closed = drive(true);
   const double open_rmse = ate_rmse(open);
   const double closed_rmse = ate_rmse(closed);
-  INFO("ATE without loop closing " << open_rmse << ", with " << closed_rmse << ", one lap " << closed.path_length);
+  const double keyframe_rmse = compute_ate(closed.ground_truth, closed.keyframes).error.rmse;
+  INFO("ATE without loop closing " << open_rmse << ", with " << closed_rmse << " (keyframes " << keyframe_rmse
+                                   << "), one lap " << closed.path_length);
   CHECK(open.loops.empty());
   REQUIRE(closed.loops.size() == 1);
   // The old place is the start: a keyframe of the first lap's first 40 frames (about 4 frames a keyframe).
@@ -321,7 +325,11 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(closed.loops[0].sim3_inliers >= 20);
   CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.000900 without, 0.000545 with (39 % lower) over a lap of 0.466; the loop is found at the
+  // Measured: 0.000898 without, 0.000499 with (44 % lower) over a lap of 0.466; the loop is found at the
   // second lap's first keyframes (keyframe 76 with 0) with 35 of 36 matches Sim3 inliers.
   CHECK(closed_rmse < 0.75 * open_rmse);
+  // Frames are stored as offsets from their reference keyframes, so they must take the loop's scale
+  // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
+  // 0.000499, keyframes 0.000491; 0.000545 (1.11x) before frames followed the scale.
+  CHECK(closed_rmse < 1.06 * keyframe_rmse);
 }

@@ -32,6 +32,10 @@ struct KeyFrame {
   KeyFrameId parent = 0;
   bool has_parent = false;
   bool bad = false;
+  /// How much loop corrections scaled the geometry around this keyframe since it was made (the product of
+  /// the inverse similarity scales). Frames stored relative to this keyframe scale their offsets along, or
+  /// the trajectory would miss a loop's scale correction between keyframes.
+  double geometry_scale = 1.0;
 
   Eigen::Vector3d camera_centre_world() const { return T_camera_world.inverse().translation(); }
   int tracked_map_points() const;

@@ -27,13 +27,14 @@ class Tracker {
 
   /// Tracks one frame. `mapper_idle` says whether the local mapper could take a keyframe now. When the
   /// result says new_keyframe, the caller hands `frame` (with its matches) to the mapper and then calls
-  /// keyframe_inserted with the id the mapper gave it.
+  /// keyframe_inserted with the id the mapper gave it (map locked by the caller).
   TrackResult track(Frame& frame, bool mapper_idle);
   void keyframe_inserted(KeyFrameId id);
   /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
   void reanchor(const KeyFrame& culled, const Map& map);
-  /// Moves the last frame with its reference keyframe after loop closing moved the keyframes (map locked by
-  /// the caller), so the motion model predicts from where the map now is.
+  /// After loop closing moved and rescaled the keyframes (map locked by the caller): the stored frames take
+  /// their reference keyframes' new scale, and the last frame and the velocity move along, so the motion
+  /// model predicts from where the map now is.
   void follow_map(const Map& map);
 
   TrackingState state() const { return state_; }
@@ -49,7 +50,11 @@ class Tracker {
     double timestamp = 0.0;
     KeyFrameId reference = 0;
     SE3d T_camera_reference;
+    /// The reference keyframe's geometry_scale when T_camera_reference was stored.
+    double reference_scale = 1.0;
   };
+  /// The record's offset in the reference keyframe's present scale.
+  static SE3d offset_now(const FrameRecord& record, const KeyFrame& reference);
 
   TrackResult initialize(Frame& frame);
   bool track_with_motion_model(Frame& frame);
