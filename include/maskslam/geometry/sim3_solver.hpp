@@ -56,6 +56,12 @@ struct Sim3SolverOptions {
   int refine_iterations = 10;
   /// Huber threshold of the refinement, on the whitened error of one image (ORB-SLAM: sqrt(10)).
   double huber_delta = 3.1622776601683795;
+  /// The images see the scale only through parallax. With the points far off against the distance between
+  /// the keyframes, pushing them all out (scale up, translation down) costs nothing in either image, and the
+  /// refinement can slide towards a pure rotation: on the masked driving circuit it took the three-point
+  /// alignment's 0.974 to 77.5 and gained inliers. A refined scale further than this factor from the
+  /// alignment's, which measures it in 3D, fails the estimate.
+  double max_refined_scale_change = 1.5;
 };
 
 struct Sim3Estimate {
@@ -239,7 +245,8 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
 }
 
 /// RANSAC over minimal three-match alignments, then refine_sim3 from the best on its inliers. success is false
-/// when there are fewer than 3 matches or no sample explains more than `min_inliers` of them.
+/// when there are fewer than 3 matches, no sample explains more than `min_inliers` of them, or the refinement
+/// slides the scale by more than `max_refined_scale_change`.
 inline Sim3Estimate estimate_sim3(std::span<const Sim3Match> matches, const Sim3Intrinsics& k, int min_inliers,
                                   const Sim3SolverOptions& options = {}) {
   Sim3Estimate estimate;
@@ -250,6 +257,9 @@ inline Sim3Estimate estimate_sim3(std::span<const Sim3Match> matches, const Sim3
   if (!sample.success || sample.num_inliers < min_inliers) return estimate;
   Sim3Estimate refined = refine_sim3(sample.model, matches, k, sample.inliers, options);
   if (!refined.success || refined.num_inliers < min_inliers) return estimate;
+  if (std::abs(std::log(refined.S_12.scale() / sample.model.scale())) > std::log(options.max_refined_scale_change)) {
+    return estimate;
+  }
   return refined;
 }
 
