@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "maskslam/error.hpp"
+#include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 
@@ -101,6 +102,8 @@ void write_tum_sequence(const World& world, const std::string& directory,
   settings.camera = world.camera();
   settings.fps = world.options().fps;
   settings.rgb = true;
+  // The budget driving_config() sets too, for the datasets' users who read it from here.
+  if (world.name() == "driving") settings.orb.n_features = kRoadSceneFeatures;
   write_settings(root + "camera.yaml", settings);
 }
 

@@ -44,6 +44,8 @@ void SystemConfig::validate() const {
           ">= 0");
   require(t.urgent_keyframe_ratio >= 0 && t.urgent_keyframe_ratio <= 1, "tracker.urgent_keyframe_ratio",
           t.urgent_keyframe_ratio, "in [0, 1]");
+  require(t.falling_keyframe_ratio >= 0 && t.falling_keyframe_ratio <= 1, "tracker.falling_keyframe_ratio",
+          t.falling_keyframe_ratio, "in [0, 1]");
   require(t.reset_when_lost_below_keyframes >= 0, "tracker.reset_when_lost_below_keyframes",
           t.reset_when_lost_below_keyframes, ">= 0");
 

@@ -37,6 +37,7 @@ void Tracker::reset() {
   velocity_.reset();
   initialization_frame_.reset();
   frames_lost_ = 0;
+  most_tracked_since_keyframe_ = 0;
   std::lock_guard lock(records_mutex_);
   records_.clear();
 }
@@ -108,6 +109,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   result.T_world_camera = frame.T_camera_world.inverse();
   result.tracked_points = frame.matched_inliers();
   result.new_keyframe = need_keyframe(frame, mapper_idle);
+  most_tracked_since_keyframe_ = std::max(most_tracked_since_keyframe_, result.tracked_points);
   discard_outliers(frame);
   last_frame_ = frame;
   return result;
@@ -115,6 +117,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
 
 void Tracker::keyframe_inserted(KeyFrameId id) {
   reference_keyframe_ = id;
+  most_tracked_since_keyframe_ = 0;
   if (!last_frame_) return;
   last_keyframe_frame_ = last_frame_->index;
   // The frame became that keyframe: stored as the keyframe itself, it takes every later correction of the
@@ -496,13 +499,15 @@ bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
     }
   }
   const int tracked = frame.matched_inliers();
-  const bool urgent = tracked < options.urgent_keyframe_ratio * reference_points;
+  const bool falling = tracked < options.falling_keyframe_ratio * most_tracked_since_keyframe_;
+  const bool urgent = falling || tracked < options.urgent_keyframe_ratio * reference_points;
   const auto spacing = std::uint64_t(std::max(0, options.min_frames_between_keyframes));
   if (!urgent && frame.index < last_keyframe_frame_ + spacing) {
     return false;
   }
   const bool timeout = frame.index >= last_keyframe_frame_ + std::uint64_t(max_frames);
-  const bool weak = tracked < options.keyframe_tracked_ratio * reference_points && tracked > options.min_keyframe_tracked;
+  const bool weak = (falling || tracked < options.keyframe_tracked_ratio * reference_points) &&
+                    tracked > options.min_keyframe_tracked;
   return (timeout || mapper_idle) && weak;
 }
 

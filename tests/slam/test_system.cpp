@@ -186,6 +186,8 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("tracker.min_pose_inliers must be >= 4, got 3"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.keyframe_tracked_ratio = 0; }),
              Contains("tracker.keyframe_tracked_ratio"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.falling_keyframe_ratio = 1.5; }),
+             Contains("tracker.falling_keyframe_ratio must be in [0, 1], got 1.5"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));

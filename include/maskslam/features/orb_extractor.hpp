@@ -38,6 +38,10 @@ struct OrbFeatures {
   cv::Mat descriptors;
 };
 
+/// ORB-SLAM2's feature budget for road scenes (its KITTI settings); n_features' default, 1000, is its budget
+/// for 640x480 indoor cameras.
+inline constexpr int kRoadSceneFeatures = 2000;
+
 /// Settings of OrbExtractor; the constructor rejects values outside the stated ranges with InputError.
 struct OrbExtractorOptions {
   int n_features = 1000;         ///< total budget over all levels, > 0

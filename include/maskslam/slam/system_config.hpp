@@ -42,6 +42,13 @@ struct TrackerOptions {
   /// ... unless the frame tracks fewer than this fraction of the reference keyframe's points: then the map
   /// is running out (a turn, a large occluder) and waiting for the spacing would lose track.
   double urgent_keyframe_ratio = 0.75;
+  /// A frame that tracks fewer than this fraction of the most points a frame tracked since the last keyframe
+  /// gets a keyframe too, even when the reference keyframe's points (those seen three times or more) are
+  /// still covered. Right after a keyframe those are few, and in a fast turn the tracked points halve
+  /// before the frame falls under them: the masked driving loop lost track so, tracking 186 points after
+  /// one keyframe and 47 at the next, against 56 reference points. 0, the default, turns the rule off:
+  /// driving_config() sets 0.5, and on test_slam's endoscope circuit 0.5 cost the loop closure.
+  double falling_keyframe_ratio = 0.0;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
 };
@@ -124,8 +131,14 @@ struct SystemConfig {
 /// Looking along the direction of travel, most of a road scene is seen at low parallax, and the map needs
 /// those points to get through a turn: with the default 1.15 degrees the masked driving world lost track in
 /// its turn (35.8 m ATE), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
+/// 2000 ORB features, as ORB-SLAM2's KITTI settings: the near road flows out of view within a few frames, and
+/// with the van ahead masked, 1000 features lost the driving world in its first turn (seed 11, 45 % tracked)
+/// or tracked 85.8 % (seed 7); 2000 track 99.8 % on seeds 5, 7 and 11 (docs/slam.md). And a keyframe as soon
+/// as the tracked points halve (TrackerOptions::falling_keyframe_ratio): in a turn they fall that fast.
 inline SystemConfig driving_config() {
   SystemConfig config;
+  config.extractor.n_features = kRoadSceneFeatures;
+  config.tracker.falling_keyframe_ratio = 0.5;
   config.tracker.local_map_radius = 2.5f;
   config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
   return config;

@@ -79,6 +79,7 @@ class Tracker {
   std::optional<SE3d> velocity_;  // T_current_last of the last two tracked frames
   KeyFrameId reference_keyframe_ = 0;
   std::uint64_t last_keyframe_frame_ = 0;
+  int most_tracked_since_keyframe_ = 0;
   std::uint64_t last_relocalization_frame_ = 0;
   std::optional<std::uint64_t> initialization_frame_;
   int frames_lost_ = 0;
