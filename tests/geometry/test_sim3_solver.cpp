@@ -1,6 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "maskslam/geometry/sim3_solver.hpp"
@@ -124,4 +127,39 @@ TEST_CASE("estimate_sim3 fails cleanly on too few or inconsistent matches", "[si
     line.push_back(m);
   }
   CHECK_FALSE(maskslam::estimate_sim3(line, kCamera, 5).success);
+}
+
+// A loop candidate recorded on the masked driving circuit, where the second lap's keyframe saw the very
+// image of the first lap's: the pixels fix the rotation and a zero translation but not the scale, which only
+// the 3D alignment measures (0.974). Unguarded, the refinement slid it to about 77.
+TEST_CASE("estimate_sim3 fails when the refinement slides the scale away from the 3D alignment", "[sim3_solver]") {
+  std::ifstream file(std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/sim3/driving_loop_same_view.txt");
+  REQUIRE(file);
+  std::string line;
+  maskslam::Sim3Intrinsics camera;
+  std::vector<Sim3Match> matches;
+  while (std::getline(file, line)) {
+    std::istringstream in(line);
+    if (line.rfind("# camera", 0) == 0) {
+      std::string hash, word;
+      in >> hash >> word >> camera.fx >> camera.fy >> camera.cx >> camera.cy;
+      continue;
+    }
+    if (line.empty() || line[0] == '#') continue;
+    Sim3Match m;
+    in >> m.x1.x() >> m.x1.y() >> m.x1.z() >> m.x2.x() >> m.x2.y() >> m.x2.z() >> m.pixel1.x() >> m.pixel1.y() >>
+        m.pixel2.x() >> m.pixel2.y() >> m.sigma1 >> m.sigma2;
+    REQUIRE(in);
+    matches.push_back(m);
+  }
+  REQUIRE(matches.size() == 128);
+  maskslam::Sim3SolverOptions options;
+  options.ransac.seed = 7;  // the loop closer's
+  maskslam::Sim3SolverOptions unguarded = options;
+  unguarded.max_refined_scale_change = 1e12;
+  const maskslam::Sim3Estimate slid = maskslam::estimate_sim3(matches, camera, 20, unguarded);
+  INFO("refined scale without the guard " << slid.S_12.scale());
+  REQUIRE(slid.success);
+  CHECK(slid.S_12.scale() > 10);
+  CHECK_FALSE(maskslam::estimate_sim3(matches, camera, 20, options).success);
 }
