@@ -532,21 +532,18 @@ void Tracker::reanchor(const KeyFrame& culled, const Map& map) {
 }
 
 void Tracker::follow_map(const Map& map) {
-  std::lock_guard lock(records_mutex_);
-  double last_rescale = 1.0;
-  for (FrameRecord& record : records_) {
-    if (!map.has_keyframe(record.reference)) continue;
-    const KeyFrame& reference = map.keyframe(record.reference);
-    last_rescale = reference.geometry_scale / record.reference_scale;
-    record.T_camera_reference = offset_now(record, reference);
-    record.reference_scale = reference.geometry_scale;
-  }
   if (!last_frame_ || !last_frame_->has_pose) return;
+  std::lock_guard lock(records_mutex_);
   if (records_.empty() || records_.back().timestamp != last_frame_->timestamp) return;
-  const FrameRecord& record = records_.back();
+  FrameRecord& record = records_.back();
   if (!map.has_keyframe(record.reference)) return;
-  last_frame_->T_camera_world = record.T_camera_reference * map.keyframe(record.reference).T_camera_world;
-  if (velocity_) velocity_->translation() *= last_rescale;
+  const KeyFrame& reference = map.keyframe(record.reference);
+  // The last record is rebased so that a later correction scales the velocity by its own change only; the
+  // other records take the scale when they are read (offset_now).
+  if (velocity_) velocity_->translation() *= reference.geometry_scale / record.reference_scale;
+  record.T_camera_reference = offset_now(record, reference);
+  record.reference_scale = reference.geometry_scale;
+  last_frame_->T_camera_world = record.T_camera_reference * reference.T_camera_world;
 }
 
 Trajectory Tracker::trajectory() const {

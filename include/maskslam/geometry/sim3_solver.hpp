@@ -56,9 +56,10 @@ struct Sim3SolverOptions {
   int refine_iterations = 10;
   /// Huber threshold of the refinement, on the whitened error of one image (ORB-SLAM: sqrt(10)).
   double huber_delta = 3.1622776601683795;
-  /// The images see the scale only through parallax. With the points far off against the distance between
-  /// the keyframes, pushing them all out (scale up, translation down) costs nothing in either image, and the
-  /// refinement can slide towards a pure rotation: on the masked driving circuit it took the three-point
+  /// The images see the scale only through parallax. When the keyframes stand at (nearly) the same place, or
+  /// the points are far off against the distance between them, pushing the points out (scale up,
+  /// translation down) costs nothing in either image, and the refinement can slide towards a pure rotation:
+  /// on the masked driving circuit, whose second lap replays the first lap's images, it took the three-point
   /// alignment's 0.974 to 77.5 and gained inliers. A refined scale further than this factor from the
   /// alignment's, which measures it in 3D, fails the estimate.
   double max_refined_scale_change = 1.5;

@@ -32,9 +32,9 @@ class Tracker {
   void keyframe_inserted(KeyFrameId id);
   /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
   void reanchor(const KeyFrame& culled, const Map& map);
-  /// After loop closing moved and rescaled the keyframes (map locked by the caller): the stored frames take
-  /// their reference keyframes' new scale, and the last frame and the velocity move along, so the motion
-  /// model predicts from where the map now is.
+  /// After loop closing moved and rescaled the keyframes (map locked by the caller): the last frame and the
+  /// velocity move along with the last frame's reference keyframe, so the motion model predicts from where
+  /// the map now is. Stored frames take their reference keyframes' scale whenever they are read.
   void follow_map(const Map& map);
 
   TrackingState state() const { return state_; }
