@@ -243,11 +243,12 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
   config.fps = settings.fps;
-  config.extractor.n_features = settings.orb.n_features;
-  config.extractor.scale_factor = settings.orb.scale_factor;
-  config.extractor.n_levels = settings.orb.n_levels;
-  config.extractor.ini_th_fast = settings.orb.ini_th_fast;
-  config.extractor.min_th_fast = settings.orb.min_th_fast;
+  const OrbSettings& orb = settings.orb;
+  config.extractor.n_features = orb.n_features.value_or(config.extractor.n_features);
+  config.extractor.scale_factor = orb.scale_factor.value_or(config.extractor.scale_factor);
+  config.extractor.n_levels = orb.n_levels.value_or(config.extractor.n_levels);
+  config.extractor.ini_th_fast = orb.ini_th_fast.value_or(config.extractor.ini_th_fast);
+  config.extractor.min_th_fast = orb.min_th_fast.value_or(config.extractor.min_th_fast);
   System<S, R, B> slam(settings.camera, config, std::move(segmenter), make_rejector<R>(a));
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
@@ -301,6 +302,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << "  \"dataset\": \"" << a.dataset << "\",\n"
        << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
        << a.backend << "\", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
+       << "  \"orb_features\": " << config.extractor.n_features << ",\n"
        << "  \"frames\": " << stats.size() << ",\n"
        << "  \"tracked_frames\": " << tracked << ",\n"
        << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "maskslam/error.hpp"
+#include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/io/text_records.hpp"
 #include "maskslam/io/yaml_text.hpp"
 
@@ -68,6 +69,14 @@ void read_into(const SettingsReader& reader, const std::string& key, int& value)
   if (const auto v = reader.integer(key)) value = *v;
 }
 
+void read_into(const SettingsReader& reader, const std::string& key, std::optional<double>& value) {
+  if (const auto v = reader.number(key)) value = *v;
+}
+
+void read_into(const SettingsReader& reader, const std::string& key, std::optional<int>& value) {
+  if (const auto v = reader.integer(key)) value = *v;
+}
+
 void require(const SettingsReader& reader, bool condition, const std::string& key, const char* requirement) {
   if (!condition) reader.fail(key, std::string("must be ") + requirement);
 }
@@ -115,11 +124,11 @@ CameraSettings parse(const SettingsReader& reader) {
   read_into(reader, "ORBextractor.nLevels", orb.n_levels);
   read_into(reader, "ORBextractor.iniThFAST", orb.ini_th_fast);
   read_into(reader, "ORBextractor.minThFAST", orb.min_th_fast);
-  require(reader, orb.n_features > 0, "ORBextractor.nFeatures", "positive");
-  require(reader, orb.scale_factor > 1, "ORBextractor.scaleFactor", "greater than 1");
-  require(reader, orb.n_levels >= 1, "ORBextractor.nLevels", "at least 1");
-  require(reader, orb.ini_th_fast > 0, "ORBextractor.iniThFAST", "positive");
-  require(reader, orb.min_th_fast > 0, "ORBextractor.minThFAST", "positive");
+  require(reader, orb.n_features.value_or(1) > 0, "ORBextractor.nFeatures", "positive");
+  require(reader, orb.scale_factor.value_or(2) > 1, "ORBextractor.scaleFactor", "greater than 1");
+  require(reader, orb.n_levels.value_or(1) >= 1, "ORBextractor.nLevels", "at least 1");
+  require(reader, orb.ini_th_fast.value_or(1) > 0, "ORBextractor.iniThFAST", "positive");
+  require(reader, orb.min_th_fast.value_or(1) > 0, "ORBextractor.minThFAST", "positive");
   return settings;
 }
 
@@ -147,6 +156,8 @@ CameraSettings read_settings(const std::string& path) {
 
 std::string settings_to_string(const CameraSettings& settings) {
   const PinholeCamera& c = settings.camera;
+  const OrbSettings& orb = settings.orb;
+  const OrbExtractorOptions preset;
   std::ostringstream out;
   out << "%YAML:1.0\n\n"
       << "# Camera calibration and distortion parameters (OpenCV)\n"
@@ -167,11 +178,11 @@ std::string settings_to_string(const CameraSettings& settings) {
       << "Camera.fps: " << yaml_real(settings.fps) << "\n\n"
       << "# Color order of the images (0: BGR, 1: RGB. It is ignored if images are grayscale)\n"
       << "Camera.RGB: " << (settings.rgb ? 1 : 0) << "\n\n"
-      << "ORBextractor.nFeatures: " << settings.orb.n_features << "\n"
-      << "ORBextractor.scaleFactor: " << yaml_real(settings.orb.scale_factor) << "\n"
-      << "ORBextractor.nLevels: " << settings.orb.n_levels << "\n"
-      << "ORBextractor.iniThFAST: " << settings.orb.ini_th_fast << "\n"
-      << "ORBextractor.minThFAST: " << settings.orb.min_th_fast << "\n";
+      << "ORBextractor.nFeatures: " << orb.n_features.value_or(preset.n_features) << "\n"
+      << "ORBextractor.scaleFactor: " << yaml_real(orb.scale_factor.value_or(preset.scale_factor)) << "\n"
+      << "ORBextractor.nLevels: " << orb.n_levels.value_or(preset.n_levels) << "\n"
+      << "ORBextractor.iniThFAST: " << orb.ini_th_fast.value_or(preset.ini_th_fast) << "\n"
+      << "ORBextractor.minThFAST: " << orb.min_th_fast.value_or(preset.min_th_fast) << "\n";
   return out.str();
 }
 

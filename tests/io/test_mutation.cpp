@@ -261,8 +261,8 @@ TEST_CASE("Mutation: settings YAML and EuRoC sensor.yaml through cv::FileStorage
     REQUIRE(s.camera.fy > 0);
     REQUIRE(std::isfinite(s.camera.cx + s.camera.cy + s.camera.k1 + s.camera.k2 + s.camera.p1 + s.camera.p2 + s.camera.k3));
     REQUIRE(s.fps > 0);
-    REQUIRE(s.orb.scale_factor > 1);
-    REQUIRE(s.orb.n_levels >= 1);
+    REQUIRE(s.orb.scale_factor.value_or(2) > 1);
+    REQUIRE(s.orb.n_levels.value_or(1) >= 1);
   });
   const int sensor_ok = fuzz_format(
       "sensor_type: camera\nT_BS:\n  cols: 4\n  rows: 4\n"

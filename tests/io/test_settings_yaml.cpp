@@ -84,7 +84,16 @@ TEST_CASE("Settings: defaults for optional keys, YAML without the directive", "[
   CHECK(s.camera.k1 == 0.0);
   CHECK(s.fps == 30.0);
   CHECK(s.rgb);
-  CHECK(s.orb.n_features == 1000);
+  // Unstated ORB keys stay empty: the program's preset applies, not ORB-SLAM2's 1000 features.
+  CHECK_FALSE(s.orb.n_features);
+  CHECK_FALSE(s.orb.scale_factor);
+  CHECK_FALSE(s.orb.n_levels);
+  CHECK_FALSE(s.orb.ini_th_fast);
+  CHECK_FALSE(s.orb.min_th_fast);
+  // ORB-SLAM2 reads every ORBextractor key, so a written file states them all.
+  const std::string written = settings_to_string(s);
+  CHECK_THAT(written, Catch::Contains("ORBextractor.nFeatures: 1000\n") && Catch::Contains("ORBextractor.nLevels: 8\n") &&
+                          Catch::Contains("ORBextractor.scaleFactor: 1.2\n") && Catch::Contains("ORBextractor.minThFAST: 7\n"));
   const CameraSettings plain = read_settings_from_string("Camera.fx: 1\nCamera.fy: 2\nCamera.cx: 3\nCamera.cy: 4\nCamera.RGB: 0\n", "x");
   CHECK(plain.camera.cy == 4.0);
   CHECK_FALSE(plain.rgb);

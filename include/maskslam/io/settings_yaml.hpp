@@ -13,29 +13,31 @@
 //   Camera.height: 480
 //   Camera.fps: 30.0
 //   Camera.RGB: 1                # 1: colour images are RGB, 0: BGR
-//   ORBextractor.nFeatures: 1000
+//   ORBextractor.nFeatures: 1000 # ORBextractor.*: optional; an absent key leaves the System's preset
 //   ORBextractor.scaleFactor: 1.2
 //   ORBextractor.nLevels: 8
 //   ORBextractor.iniThFAST: 20
 //   ORBextractor.minThFAST: 7
 //
-// fx fy cx cy are required; every other key falls back to the default below. A missing required key, a
+// fx fy cx cy are required; every other camera key falls back to the default below. A missing required key, a
 // value of the wrong type or out of range, and an unsupported Camera.type throw InputError naming the key
 // and the file. Keys this library does not use (Viewer.*, ThDepth, ...) are ignored.
 
+#include <optional>
 #include <string>
 
 #include "maskslam/geometry/camera.hpp"
 
 namespace maskslam {
 
-/// ORB extractor parameters, with ORB-SLAM2's defaults for a 640x480 camera.
+/// ORB extractor parameters the file states. An absent one is empty, so that the preset a program
+/// configures (the driving preset's 2000 features, say) is not replaced by ORB-SLAM2's generic default.
 struct OrbSettings {
-  int n_features = 1000;
-  double scale_factor = 1.2;
-  int n_levels = 8;
-  int ini_th_fast = 20;
-  int min_th_fast = 7;
+  std::optional<int> n_features;
+  std::optional<double> scale_factor;
+  std::optional<int> n_levels;
+  std::optional<int> ini_th_fast;
+  std::optional<int> min_th_fast;
 };
 
 /// A camera and how to read its images. camera.width and camera.height are 0 when the file does not
@@ -53,6 +55,7 @@ CameraSettings read_settings(const std::string& path);
 CameraSettings read_settings_from_string(const std::string& yaml, const std::string& source);
 
 /// Writes ORB-SLAM2 format ("%YAML:1.0", Camera.*, ORBextractor.*), which ORB-SLAM2 and read_settings read.
+/// ORB-SLAM2 needs every ORBextractor key, so an empty one is written with OrbExtractorOptions' default.
 void write_settings(const std::string& path, const CameraSettings& settings);
 /// The text write_settings writes.
 std::string settings_to_string(const CameraSettings& settings);
