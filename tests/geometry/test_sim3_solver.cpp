@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -103,6 +104,22 @@ TEST_CASE("refine_sim3 reduces the error of a perturbed start by reprojection", 
         0.5 * (start.translation() - truth.translation()).norm());
 }
 
+TEST_CASE("refine_sim3 with a fixed scale moves only rotation and translation", "[sim3_solver]") {
+  const Sim3d truth = loop_similarity();
+  const std::vector<Sim3Match> matches = make_matches(truth, 80, 0.0, 0, 3);
+  Eigen::Matrix<double, 7, 1> nudge;
+  nudge << 0.01, 0.01, -0.01, 0.002, -0.002, 0.002, 0.0;
+  const Sim3d start = Sim3d::exp(nudge) * truth;
+  const maskslam::Sim3Estimate refined =
+      maskslam::refine_sim3(start, matches, kCamera, {}, {}, maskslam::Sim3Scale::Fixed);
+  REQUIRE(refined.success);
+  CHECK(refined.S_12.scale() == start.scale());
+  CHECK(refined.num_inliers == 80);
+  // The start has the true scale, so rotation and translation recover the rest without noise.
+  CHECK(rotation_error(refined.S_12, truth) < 1e-6);
+  CHECK((refined.S_12.translation() - truth.translation()).norm() < 1e-6);
+}
+
 TEST_CASE("estimate_sim3 fails cleanly on too few or inconsistent matches", "[sim3_solver]") {
   const Sim3d truth = loop_similarity();
   std::vector<Sim3Match> matches = make_matches(truth, 2, 0.0, 0, 4);
@@ -131,8 +148,9 @@ TEST_CASE("estimate_sim3 fails cleanly on too few or inconsistent matches", "[si
 
 // A loop candidate recorded on the masked driving circuit, where the second lap's keyframe saw the very
 // image of the first lap's: the pixels fix the rotation and a zero translation but not the scale, which only
-// the 3D alignment measures (0.974). Unguarded, the refinement slid it to about 77.
-TEST_CASE("estimate_sim3 fails when the refinement slides the scale away from the 3D alignment", "[sim3_solver]") {
+// the 3D alignment measures (0.974). Free, the refinement slid it to about 77; the estimate keeps the
+// alignment's scale instead.
+TEST_CASE("estimate_sim3 keeps the 3D alignment's scale when the refinement would slide it", "[sim3_solver]") {
   std::ifstream file(std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/sim3/driving_loop_same_view.txt");
   REQUIRE(file);
   std::string line;
@@ -161,5 +179,16 @@ TEST_CASE("estimate_sim3 fails when the refinement slides the scale away from th
   INFO("refined scale without the guard " << slid.S_12.scale());
   REQUIRE(slid.success);
   CHECK(slid.S_12.scale() > 10);
-  CHECK_FALSE(maskslam::estimate_sim3(matches, camera, 20, options).success);
+  const maskslam::Sim3Estimate kept = maskslam::estimate_sim3(matches, camera, 20, options);
+  REQUIRE(kept.success);
+  INFO("scale " << kept.S_12.scale() << ", translation " << kept.S_12.translation().transpose() << ", inliers "
+                << kept.num_inliers);
+  CHECK(kept.num_inliers >= 20);
+  CHECK(kept.S_12.scale() == Approx(0.974).epsilon(0.03));
+  // The same image: no rotation, and a translation small against the points' depths.
+  CHECK(Eigen::AngleAxisd(kept.S_12.rotation()).angle() < 0.01);
+  std::vector<double> depths;
+  for (const Sim3Match& m : matches) depths.push_back(m.x1.z());
+  std::nth_element(depths.begin(), depths.begin() + long(depths.size() / 2), depths.end());
+  CHECK(kept.S_12.translation().norm() < 0.02 * depths[depths.size() / 2]);
 }

@@ -61,7 +61,7 @@ struct Sim3SolverOptions {
   /// translation down) costs nothing in either image, and the refinement can slide towards a pure rotation:
   /// on the masked driving circuit, whose second lap replays the first lap's images, it took the three-point
   /// alignment's 0.974 to 77.5 and gained inliers. A refined scale further than this factor from the
-  /// alignment's, which measures it in 3D, fails the estimate.
+  /// alignment's, which measures it in 3D, is replaced by a refinement that keeps the alignment's scale.
   double max_refined_scale_change = 1.5;
 };
 
@@ -145,12 +145,16 @@ class Sim3RansacEstimator {
 
 }  // namespace detail
 
+/// Whether refine_sim3 may change the scale of its start.
+enum class Sim3Scale { Free, Fixed };
+
 /// Levenberg-Marquardt on both reprojection errors of the matches flagged in `use` (all when empty), from
 /// `initial`; two rounds, the second on the inliers of the first. Returns the refined similarity and its
 /// inliers among all matches. success is false when fewer than 3 matches are usable or the result is not
-/// finite; then S_12 is `initial`.
+/// finite; then S_12 is `initial`. With Sim3Scale::Fixed only rotation and translation move.
 inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match> matches, const Sim3Intrinsics& k,
-                                std::vector<char> use, const Sim3SolverOptions& options = {}) {
+                                std::vector<char> use, const Sim3SolverOptions& options = {},
+                                Sim3Scale scale = Sim3Scale::Free) {
   Sim3Estimate estimate;
   estimate.S_12 = initial;
   if (use.empty()) use.assign(matches.size(), 1);
@@ -183,7 +187,9 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
     double lambda = 1e-3;
     for (int iteration = 0; iteration < options.refine_iterations; ++iteration) {
       // Normal equations of the left perturbation S <- exp(delta) S, Jacobians by central differences: seven
-      // parameters, so this costs 14 evaluations of each match.
+      // parameters, so this costs 14 evaluations of each match. A fixed scale keeps the last one's row and
+      // column at the identity, so its step is zero.
+      const int parameters = scale == Sim3Scale::Fixed ? 6 : 7;
       Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
       Eigen::Matrix<double, 7, 1> g = Eigen::Matrix<double, 7, 1>::Zero();
       const Sim3d S_inv = S.inverse();
@@ -192,7 +198,7 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
       std::array<Sim3d, 7> minus;
       std::array<Sim3d, 7> plus_inverse;
       std::array<Sim3d, 7> minus_inverse;
-      for (int d = 0; d < 7; ++d) {
+      for (int d = 0; d < parameters; ++d) {
         Eigen::Matrix<double, 7, 1> delta = Eigen::Matrix<double, 7, 1>::Zero();
         delta[d] = kStep;
         plus[std::size_t(d)] = Sim3d::exp(delta) * S;
@@ -208,8 +214,8 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
           finite = false;
           break;
         }
-        Eigen::Matrix<double, 4, 7> J;
-        for (std::size_t d = 0; d < 7 && finite; ++d) {
+        Eigen::Matrix<double, 4, 7> J = Eigen::Matrix<double, 4, 7>::Zero();
+        for (std::size_t d = 0; d < std::size_t(parameters) && finite; ++d) {
           const auto ep = detail::sim3_match_error(plus[d], plus_inverse[d], matches[i], k);
           const auto em = detail::sim3_match_error(minus[d], minus_inverse[d], matches[i], k);
           if (!ep || !em) {
@@ -226,6 +232,7 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
         g += J.transpose() * w.asDiagonal() * *e;
       }
       if (!finite) break;
+      if (scale == Sim3Scale::Fixed) H(6, 6) = 1.0;
       const bool improved = detail::levenberg_marquardt_step(H, g, lambda, 1e-9, [&](const auto& step) {
         const Sim3d candidate = Sim3d::exp(step) * S;
         const std::optional<double> candidate_cost = cost_of(candidate);
@@ -245,9 +252,10 @@ inline Sim3Estimate refine_sim3(const Sim3d& initial, std::span<const Sim3Match>
   return estimate;
 }
 
-/// RANSAC over minimal three-match alignments, then refine_sim3 from the best on its inliers. success is false
-/// when there are fewer than 3 matches, no sample explains more than `min_inliers` of them, or the refinement
-/// slides the scale by more than `max_refined_scale_change`.
+/// RANSAC over minimal three-match alignments, then refine_sim3 from the best on its inliers. When that
+/// refinement slides the scale by more than `max_refined_scale_change`, the refinement is redone with the
+/// alignment's scale fixed. success is false when there are fewer than 3 matches or no sample or refinement
+/// explains more than `min_inliers` of them.
 inline Sim3Estimate estimate_sim3(std::span<const Sim3Match> matches, const Sim3Intrinsics& k, int min_inliers,
                                   const Sim3SolverOptions& options = {}) {
   Sim3Estimate estimate;
@@ -257,10 +265,11 @@ inline Sim3Estimate estimate_sim3(std::span<const Sim3Match> matches, const Sim3
   const RansacResult<Sim3d> sample = ransac(estimator, options.ransac);
   if (!sample.success || sample.num_inliers < min_inliers) return estimate;
   Sim3Estimate refined = refine_sim3(sample.model, matches, k, sample.inliers, options);
-  if (!refined.success || refined.num_inliers < min_inliers) return estimate;
-  if (std::abs(std::log(refined.S_12.scale() / sample.model.scale())) > std::log(options.max_refined_scale_change)) {
-    return estimate;
+  if (refined.success &&
+      std::abs(std::log(refined.S_12.scale() / sample.model.scale())) > std::log(options.max_refined_scale_change)) {
+    refined = refine_sim3(sample.model, matches, k, sample.inliers, options, Sim3Scale::Fixed);
   }
+  if (!refined.success || refined.num_inliers < min_inliers) return estimate;
   return refined;
 }
 
