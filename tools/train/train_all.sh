@@ -12,8 +12,8 @@
 # --folds-all also trains TernausNet-16 and ICNet on folds 1-3 of the 4-fold split (the shipped models are
 #             fold 0) into DATA/folds/, and prints each network's four folds' validation scores with their
 #             mean and std
-# --folds-fcn8s also trains FCN8s on folds 1-3 the same way, both stages (after the shipped FCN8s, in its
-#             lane; about 3.8 hours more on one thread, so it is a separate option)
+# --folds-fcn8s also trains FCN8s on folds 1-3 the same way, all three stages (after the shipped FCN8s, in
+#             its lane; about 7 hours more on one thread, so it is a separate option)
 # --quick     checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
 # Two jobs run side by side with one torch thread each ($MASKSLAM_TRAIN_THREADS): on this shared 2-core
 # machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md).
@@ -31,6 +31,7 @@ frames=40
 epochs_endoscope=10
 epochs_driving=12
 epochs_underwater=32
+epochs_underwater_third=24
 quick=no
 usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--folds-fcn8s] [--quick]"
 while [ $# -gt 0 ]; do
@@ -43,7 +44,7 @@ while [ $# -gt 0 ]; do
       shift 2 ;;
     --folds-all) folds_all=yes; shift ;;
     --folds-fcn8s) folds_fcn8s=yes; shift ;;
-    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; shift ;;
+    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; epochs_underwater_third=1; shift ;;
     *) echo "$usage" >&2; exit 2 ;;
   esac
 done
@@ -65,7 +66,8 @@ start=$(date +%s)
 # of 40 frames (4-fold cross-validation by sequence; fold 0's sequences validate) with different seeds and
 # moving-object shares, and 2 held-out sequences with seeds used nowhere else. The underwater FCN8s
 # generalised better from more training sequences (the 8 shares repeated, new seeds): it is trained on the
-# first 24, then trained on from those weights on all 36, see docs/training.md.
+# first 24, then trained on from those weights on the first 36, then from those on all 48, see
+# docs/training.md.
 train_fractions="0.10 0.15 0.20 0.25 0.30 0.35 0.40 0.45"
 test_fractions="0.30 0.20"
 render() {  # world seed dynamic-fraction
@@ -76,7 +78,7 @@ base_seed() {
   case $1 in endoscope) echo 100 ;; driving) echo 200 ;; underwater) echo 300 ;; esac
 }
 training_sequences() {
-  case $1 in underwater) echo 36 ;; *) echo 8 ;; esac
+  case $1 in underwater) echo 48 ;; *) echo 8 ;; esac
 }
 fraction_of() {  # 1-based training sequence index; the shares repeat after 8 sequences
   echo $train_fractions | cut -d' ' -f$(( ($1 - 1) % 8 + 1 ))
@@ -128,22 +130,26 @@ driving() {  # out [more train.py arguments]
     --train $(sequences driving 1 "$(training_sequences driving)") --test $(sequences driving 51 2) --threads "$threads" \
     --data-recipe "$(recipe driving)" --out "$out" "$@"
 }
-underwater() {  # out training-sequences learning-rate [more train.py arguments]
-  out=$1 used=$2 rate=$3
-  shift 3
-  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs $epochs_underwater --lr "$rate" \
+underwater() {  # out training-sequences epochs learning-rate [more train.py arguments]
+  out=$1 used=$2 epochs=$3 rate=$4
+  shift 4
+  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs "$epochs" --lr "$rate" \
     --train $(sequences underwater 1 "$used") --test $(sequences underwater 51 2) --threads "$threads" \
     --data-recipe "$(recipe underwater)" --out "$out" "$@"
 }
-# Two stages: from scratch on the first 24 sequences, then on all 36 from those weights at half the rate,
-# warmed up (a fresh RMSProp's first steps are ~10x the rate and undid the first stage otherwise). Sorted,
-# the first 24 keep their fold positions among the 36, so each stage validates on the same quarter.
-underwater_stages() {  # out first-stage-out [more train.py arguments]
+# Three stages: from scratch on the first 24 sequences, then on the first 36 from those weights at half the
+# rate, warmed up (a fresh RMSProp's first steps are ~10x the rate and undid the first stage otherwise),
+# then on all 48 from the second stage's weights at 3e-5 for 24 epochs, warmed up the same way. Sorted, the
+# first 24 and 36 keep their fold positions among the 48, so each stage validates on the same quarter
+# (growing with the sequences).
+underwater_stages() {  # out first-stage-out second-stage-out [more train.py arguments]
   # Not out/first: sh functions share one scope, and underwater() sets out.
-  second_stage=$1 first_stage=$2
-  shift 2
-  underwater "$first_stage" 24 1e-4 "$@"
-  underwater "$second_stage" "$(training_sequences underwater)" 5e-5 --warmup-epochs 1 --init-from "$first_stage.onnx" "$@"
+  third_stage=$1 first_stage=$2 second_stage=$3
+  shift 3
+  underwater "$first_stage" 24 $epochs_underwater 1e-4 "$@"
+  underwater "$second_stage" 36 $epochs_underwater 5e-5 --warmup-epochs 1 --init-from "$first_stage.onnx" "$@"
+  underwater "$third_stage" "$(training_sequences underwater)" $epochs_underwater_third 3e-5 --warmup-epochs 1 \
+    --init-from "$second_stage.onnx" "$@"
 }
 # Folds 1-3: each shipped command (same data, width, input, epochs, optimiser, seed) with --fold k.
 endoscope_folds() {
@@ -154,10 +160,11 @@ driving_folds() {
 }
 underwater_folds() {
   for fold in 1 2 3; do
-    underwater_stages "$data/folds/underwater_fcn8s_small_fold$fold" "$data/folds/underwater_fcn8s_24seq_fold$fold" --fold $fold
+    underwater_stages "$data/folds/underwater_fcn8s_small_fold$fold" "$data/folds/underwater_fcn8s_24seq_fold$fold" \
+      "$data/folds/underwater_fcn8s_36seq_fold$fold" --fold $fold
   done
 }
-# The two FCN8s stages at 320x256 take longer than all the others together, so they have a lane of their own.
+# The three FCN8s stages at 320x256 take longer than all the others together, so they have a lane of their own.
 first_lane() {
   if wants endoscope; then
     endoscope ternausnet16 "$models/endoscope_ternausnet16_small"
@@ -168,7 +175,9 @@ first_lane() {
   if wants driving && [ $folds_all = yes ]; then driving_folds; fi
 }
 second_lane() {
-  if wants underwater; then underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq"; fi
+  if wants underwater; then
+    underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq" "$data/underwater_fcn8s_36seq"
+  fi
   if wants underwater && [ $folds_fcn8s = yes ]; then underwater_folds; fi
 }
 first_lane > "$data/logs/lane1.log" 2>&1 &
