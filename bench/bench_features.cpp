@@ -70,6 +70,23 @@ BENCHMARK(BM_ExtractVga)
     ->Args({0, 1})
     ->Unit(benchmark::kMillisecond);
 
+// The two halves System runs outside deterministic mode: detection beside the segmenter (arg 0), and the
+// 40 % mask's finish once the mask is there (arg 1).
+void BM_ExtractHalvesVga(benchmark::State& state) {
+  const maskslam::OrbExtractor extractor;
+  const maskslam::OrbDetection detection = extractor.detect(vga_image());
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      const maskslam::OrbDetection detected = extractor.detect(vga_image());
+      benchmark::DoNotOptimize(detected.cells.data());
+    } else {
+      const maskslam::OrbFeatures features = extractor.extract(detection, vga_mask());
+      benchmark::DoNotOptimize(features.descriptors.data);
+    }
+  }
+}
+BENCHMARK(BM_ExtractHalvesVga)->ArgName("finish")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
 void BM_MatchBruteForce1000(benchmark::State& state) {
   const FramePair& pair = frame_pair();
   std::size_t matches = 0;

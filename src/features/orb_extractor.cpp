@@ -162,49 +162,98 @@ DetectionArea detection_area(const cv::Mat& level) {
   return {kOrbEdge, kOrbEdge, level.cols - kOrbEdge, level.rows - kOrbEdge};
 }
 
-// Appends the unmasked FAST corners of `cell` (a view with kFastRing pixels of context on every side),
-// shifted by `offset` into level coordinates; returns how many it appended.
-std::size_t detect_in_cell(const cv::Mat& cell, cv::Point2f offset, int threshold, double scale, const MaskIndex& mask,
-                           std::vector<cv::KeyPoint>& out) {
-  std::vector<cv::KeyPoint> corners;
-  cv::FAST(cell, corners, threshold, true);
-  const std::size_t before = out.size();
-  for (cv::KeyPoint& corner : corners) {
-    corner.pt += offset;
-    if (!mask.masked_at(corner.pt * static_cast<float>(scale))) out.push_back(corner);
-  }
-  return out.size() - before;
+// Whether the mask covers every level-0 pixel the cell's keypoints round to once scaled.
+bool covered(const MaskIndex& mask, const OrbDetection::Cell& cell, double scale) {
+  return mask.fully_masked(static_cast<int>(std::floor(cell.x0 * scale)), static_cast<int>(std::floor(cell.y0 * scale)),
+                           static_cast<int>(std::ceil((cell.x1 - 1) * scale)) + 1,
+                           static_cast<int>(std::ceil((cell.y1 - 1) * scale)) + 1);
 }
 
-std::vector<cv::KeyPoint> detect_level(const cv::Mat& level, double scale, const MaskIndex& mask,
-                                       const OrbExtractorOptions& options) {
+// FAST corners of `cell` in level coordinates, the detector seeing kFastRing pixels of context on every side.
+std::vector<cv::KeyPoint> fast_in_cell(const cv::Mat& level, const OrbDetection::Cell& cell, int threshold) {
+  const cv::Mat view = level(cv::Range(cell.y0 - kFastRing, cell.y1 + kFastRing),
+                             cv::Range(cell.x0 - kFastRing, cell.x1 + kFastRing));
   std::vector<cv::KeyPoint> corners;
+  cv::FAST(view, corners, threshold, true);
+  const cv::Point2f offset(static_cast<float>(cell.x0 - kFastRing), static_cast<float>(cell.y0 - kFastRing));
+  for (cv::KeyPoint& corner : corners) corner.pt += offset;
+  return corners;
+}
+
+// The level's cells, each searched at ini_th_fast unless the mask covers it.
+std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, double scale, const MaskIndex& mask,
+                                             const OrbExtractorOptions& options) {
+  std::vector<OrbDetection::Cell> cells;
   const DetectionArea area = detection_area(level);
-  if (area.empty()) return corners;
+  if (area.empty()) return cells;
   const int width = area.x1 - area.x0;
   const int height = area.y1 - area.y0;
   const int n_cols = std::max(1, cvRound(static_cast<double>(width) / options.cell_size));
   const int n_rows = std::max(1, cvRound(static_cast<double>(height) / options.cell_size));
   for (int row = 0; row < n_rows; ++row) {
-    const int y0 = area.y0 + height * row / n_rows;
-    const int y1 = area.y0 + height * (row + 1) / n_rows;
     for (int col = 0; col < n_cols; ++col) {
-      const int x0 = area.x0 + width * col / n_cols;
-      const int x1 = area.x0 + width * (col + 1) / n_cols;
-      // The level-0 pixels the cell's keypoints round to once scaled.
-      if (mask.fully_masked(static_cast<int>(std::floor(x0 * scale)), static_cast<int>(std::floor(y0 * scale)),
-                            static_cast<int>(std::ceil((x1 - 1) * scale)) + 1,
-                            static_cast<int>(std::ceil((y1 - 1) * scale)) + 1)) {
-        continue;
+      OrbDetection::Cell cell;
+      cell.x0 = area.x0 + width * col / n_cols;
+      cell.x1 = area.x0 + width * (col + 1) / n_cols;
+      cell.y0 = area.y0 + height * row / n_rows;
+      cell.y1 = area.y0 + height * (row + 1) / n_rows;
+      if (!covered(mask, cell, scale)) {
+        cell.corners = fast_in_cell(level, cell, options.ini_th_fast);
+        cell.searched = true;
       }
-      const cv::Mat cell = level(cv::Range(y0 - kFastRing, y1 + kFastRing), cv::Range(x0 - kFastRing, x1 + kFastRing));
-      const cv::Point2f offset(static_cast<float>(x0 - kFastRing), static_cast<float>(y0 - kFastRing));
-      if (detect_in_cell(cell, offset, options.ini_th_fast, scale, mask, corners) == 0) {
-        detect_in_cell(cell, offset, options.min_th_fast, scale, mask, corners);
-      }
+      cells.push_back(std::move(cell));
     }
   }
-  return corners;
+  return cells;
+}
+
+// The level's unmasked corners, cell by cell: those found at ini_th_fast, or, in a cell where the mask leaves
+// none of them, those found at min_th_fast.
+std::vector<cv::KeyPoint> unmasked_corners(const cv::Mat& level, const std::vector<OrbDetection::Cell>& cells,
+                                           double scale, const MaskIndex& mask, const OrbExtractorOptions& options) {
+  std::vector<cv::KeyPoint> out;
+  const auto append_unmasked = [&](const std::vector<cv::KeyPoint>& corners) {
+    const std::size_t before = out.size();
+    for (const cv::KeyPoint& corner : corners) {
+      if (!mask.masked_at(corner.pt * static_cast<float>(scale))) out.push_back(corner);
+    }
+    return out.size() - before;
+  };
+  for (const OrbDetection::Cell& cell : cells) {
+    if (covered(mask, cell, scale)) continue;
+    const std::size_t appended =
+        cell.searched ? append_unmasked(cell.corners) : append_unmasked(fast_in_cell(level, cell, options.ini_th_fast));
+    if (appended == 0) append_unmasked(fast_in_cell(level, cell, options.min_th_fast));
+  }
+  return out;
+}
+
+// Runs body(level) for every level, on cv::parallel_for_ when `parallel`.
+template <class Body>
+void for_each_level(bool parallel, std::size_t n_levels, const Body& body) {
+  if (parallel) {
+    cv::parallel_for_(cv::Range(0, static_cast<int>(n_levels)), [&](const cv::Range& range) {
+      for (int level = range.start; level < range.end; ++level) body(static_cast<std::size_t>(level));
+    });
+  } else {
+    for (std::size_t level = 0; level < n_levels; ++level) body(level);
+  }
+}
+
+void check_image(const cv::Mat& image) {
+  if (image.empty()) throw InputError("OrbExtractor::extract: empty image");
+  if (image.type() != CV_8UC1 && image.type() != CV_8UC3) {
+    throw InputError("OrbExtractor::extract: image must be CV_8UC1 or CV_8UC3, got type " +
+                     std::to_string(image.type()));
+  }
+}
+
+void check_mask(const cv::Mat& mask, cv::Size image_size) {
+  if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image_size)) {
+    throw InputError("OrbExtractor::extract: mask must be CV_8UC1 of the image size " + std::to_string(image_size.width) +
+                     "x" + std::to_string(image_size.height) + ", got type " + std::to_string(mask.type()) +
+                     " and size " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
+  }
 }
 
 // Splits the budget over the levels in proportion to 1/scale_factor^level, the share of image a level
@@ -419,22 +468,17 @@ OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
 }
 
 OrbFeatures OrbExtractor::extract(const cv::Mat& image, const cv::Mat& mask) const {
-  if (image.empty()) throw InputError("OrbExtractor::extract: empty image");
-  if (image.type() != CV_8UC1 && image.type() != CV_8UC3) {
-    throw InputError("OrbExtractor::extract: image must be CV_8UC1 or CV_8UC3, got type " +
-                     std::to_string(image.type()));
-  }
-  if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image.size())) {
-    throw InputError("OrbExtractor::extract: mask must be CV_8UC1 of the image size " + std::to_string(image.cols) +
-                     "x" + std::to_string(image.rows) + ", got type " + std::to_string(mask.type()) + " and size " +
-                     std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
-  }
-  OrbFeatures features;
-  const MaskIndex mask_index(mask);
-  if (mask_index.fully_masked(0, 0, image.cols, image.rows)) return features;
+  return extract(detect(image, mask), mask);
+}
 
+OrbDetection OrbExtractor::detect(const cv::Mat& image, const cv::Mat& mask) const {
+  check_image(image);
+  check_mask(mask, image.size());
+  OrbDetection detection;
+  detection.image_size = image.size();
   const std::size_t n_levels = scales_.size();
-  std::vector<cv::Mat> pyramid(n_levels);
+  std::vector<cv::Mat>& pyramid = detection.pyramid;
+  pyramid.resize(n_levels);
   if (image.type() == CV_8UC3) {
     cv::cvtColor(image, pyramid[0], cv::COLOR_BGR2GRAY);
   } else {
@@ -445,20 +489,35 @@ OrbFeatures OrbExtractor::extract(const cv::Mat& image, const cv::Mat& mask) con
     if (size.width < 1 || size.height < 1) break;
     cv::resize(pyramid[level - 1], pyramid[level], size, 0.0, 0.0, cv::INTER_LINEAR_EXACT);
   }
+  const MaskIndex mask_index(mask);
+  detection.smoothed.resize(n_levels);
+  detection.cells.resize(n_levels);
+  for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
+    if (pyramid[level].empty()) return;
+    detection.smoothed[level] = smooth_for_orb(pyramid[level]);
+    detection.cells[level] = detect_cells(pyramid[level], scales_[level], mask_index, options_);
+  });
+  return detection;
+}
 
-  const auto for_each_level = [&](const auto& body) {
-    if (options_.parallel_levels) {
-      cv::parallel_for_(cv::Range(0, static_cast<int>(n_levels)), [&](const cv::Range& range) {
-        for (int level = range.start; level < range.end; ++level) body(static_cast<std::size_t>(level));
-      });
-    } else {
-      for (std::size_t level = 0; level < n_levels; ++level) body(level);
-    }
-  };
+OrbFeatures OrbExtractor::extract(const OrbDetection& detection, const cv::Mat& mask) const {
+  const std::size_t n_levels = scales_.size();
+  if (detection.pyramid.size() != n_levels || detection.smoothed.size() != n_levels ||
+      detection.cells.size() != n_levels) {
+    throw InputError("OrbExtractor::extract: the detection has " + std::to_string(detection.pyramid.size()) +
+                     " levels, this extractor " + std::to_string(n_levels));
+  }
+  check_mask(mask, detection.image_size);
+  OrbFeatures features;
+  const MaskIndex mask_index(mask);
+  if (mask_index.fully_masked(0, 0, detection.image_size.width, detection.image_size.height)) return features;
+  const std::vector<cv::Mat>& pyramid = detection.pyramid;
 
   std::vector<std::vector<cv::KeyPoint>> corners(n_levels);
-  for_each_level([&](std::size_t level) {
-    if (!pyramid[level].empty()) corners[level] = detect_level(pyramid[level], scales_[level], mask_index, options_);
+  for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
+    if (!pyramid[level].empty()) {
+      corners[level] = unmasked_corners(pyramid[level], detection.cells[level], scales_[level], mask_index, options_);
+    }
   });
   std::vector<int> capacity(n_levels);
   for (std::size_t level = 0; level < n_levels; ++level) capacity[level] = static_cast<int>(corners[level].size());
@@ -466,10 +525,10 @@ OrbFeatures OrbExtractor::extract(const cv::Mat& image, const cv::Mat& mask) con
 
   std::vector<std::vector<cv::KeyPoint>> level_keypoints(n_levels);
   std::vector<cv::Mat> level_descriptors(n_levels);
-  for_each_level([&](std::size_t level) {
+  for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
     if (budget[level] == 0) return;
     const std::vector<int> kept = distribute_quadtree(corners[level], budget[level], detection_area(pyramid[level]));
-    const cv::Mat smoothed = smooth_for_orb(pyramid[level]);
+    const cv::Mat& smoothed = detection.smoothed[level];
     const float scale = static_cast<float>(scales_[level]);
     std::vector<cv::KeyPoint>& keypoints = level_keypoints[level];
     cv::Mat& descriptors = level_descriptors[level];

@@ -188,6 +188,33 @@ TEST_CASE("OrbExtractor spends the budget outside a 40% mask and never inside it
   CHECK(features.keypoints.size() > static_cast<std::size_t>(outside) + 250);
 }
 
+TEST_CASE("A detection finished with the mask gives the features of masked extraction", "[orb]") {
+  const OrbExtractor extractor;
+  cv::Mat image = vga_texture();
+  // Faint texture on the left, where FAST at ini_th_fast finds little and cells fall back to min_th_fast.
+  cv::Mat left = image(cv::Rect(0, 0, 320, 480));
+  left.convertTo(left, CV_8UC1, 0.2, 100);
+  cv::Mat mask(kVga, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(0, 150, 400, 150)).setTo(255);
+  cv::circle(mask, cv::Point(470, 320), 150, cv::Scalar(255), cv::FILLED);
+
+  const OrbFeatures masked = extractor.extract(image, mask);
+  REQUIRE(masked.keypoints.size() >= 900);
+  // System detects while the segmenter works, and finishes once the mask is there.
+  CHECK(same_features(extractor.extract(extractor.detect(image), mask), masked));
+  CHECK(same_features(extractor.extract(extractor.detect(image)), extractor.extract(image)));
+  // A detection that spared another mask's cells searches them when it is finished.
+  cv::Mat other(kVga, CV_8UC1, cv::Scalar(0));
+  other(cv::Rect(300, 0, 340, 480)).setTo(255);
+  CHECK(same_features(extractor.extract(extractor.detect(image, other), mask), masked));
+
+  CHECK_THROWS_AS(extractor.extract(extractor.detect(image), cv::Mat(480, 639, CV_8UC1, cv::Scalar(0))), InputError);
+  const OrbExtractor four_levels(with([](OrbExtractorOptions& o) { o.n_levels = 4; }));
+  CHECK_THROWS_AS(four_levels.extract(extractor.detect(image)), InputError);
+  CHECK_THROWS_AS(extractor.extract(maskslam::OrbDetection{}), InputError);
+  CHECK_THROWS_AS(extractor.detect(cv::Mat()), InputError);
+}
+
 TEST_CASE("ORB descriptors equal OpenCV's for the same keypoints", "[orb]") {
   const cv::Mat image = vga_texture();
   const OrbFeatures features = OrbExtractor().extract(image);

@@ -53,6 +53,24 @@ struct OrbExtractorOptions {
   bool parallel_levels = false;  ///< process levels with cv::parallel_for_; the result is identical
 };
 
+/// The half of extraction that needs no mask: the pyramid, its smoothed levels and each FAST cell's corners
+/// at ini_th_fast. System builds it while the segmenter works on the same frame, then finishes it with the
+/// mask (OrbExtractor::extract(detection, mask)): the features are those extract(image, mask) gives, bit for
+/// bit, since the mask acts only after detection (corners dropped, fallback thresholds, budgets).
+struct OrbDetection {
+  /// A FAST cell, [x0, x1) x [y0, y1) in its level's pixels; `searched` is false when detect() skipped it
+  /// because its mask covered it.
+  struct Cell {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool searched = false;
+    std::vector<cv::KeyPoint> corners;
+  };
+  cv::Size image_size;
+  std::vector<cv::Mat> pyramid;
+  std::vector<cv::Mat> smoothed;
+  std::vector<std::vector<Cell>> cells;
+};
+
 /// ORB-SLAM2-style ORB extractor that spends its budget outside the rejection mask.
 class OrbExtractor {
  public:
@@ -65,6 +83,12 @@ class OrbExtractor {
   /// Throws InputError for an empty image, another type, or a mask of another size or type. A blank or
   /// fully masked image yields no features.
   OrbFeatures extract(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
+  /// The mask-free half of extract(image, mask); a mask, if given, only spares the cells it covers. Same
+  /// input checks as extract.
+  OrbDetection detect(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
+  /// Finishes a detection of this extractor with the rejection mask (empty or CV_8UC1 of the image's size).
+  /// Throws InputError for a detection made with another number of levels or a mask of another size or type.
+  OrbFeatures extract(const OrbDetection& detection, const cv::Mat& mask = cv::Mat()) const;
 
   const Options& options() const noexcept { return options_; }
   /// scale_factor^level: how many level-0 pixels one pixel of `level` spans.

@@ -113,7 +113,7 @@ class System {
     OrbFeatures features;
     double segmentation_ms = 0.0;
     double extraction_ms = 0.0;
-    if (config_.deterministic || config_.extract_with_mask) {
+    if (config_.deterministic) {
       auto t = std::chrono::steady_clock::now();
       mask = segmenter_.segment(input);
       segmentation_ms = detail::milliseconds_since(t);
@@ -126,10 +126,13 @@ class System {
         cv::Mat m = segmenter_.segment(input);
         return std::make_pair(m, detail::milliseconds_since(t));
       });
-      const auto t = std::chrono::steady_clock::now();
-      features = extractor_.extract(image);
+      auto t = std::chrono::steady_clock::now();
+      const OrbDetection detection = extractor_.detect(image);
       extraction_ms = detail::milliseconds_since(t);
       std::tie(mask, segmentation_ms) = segmentation.get();
+      t = std::chrono::steady_clock::now();
+      features = extractor_.extract(detection, extraction_mask(mask));
+      extraction_ms += detail::milliseconds_since(t);
     }
 
     RejectionContext context;

@@ -106,8 +106,9 @@ struct SystemConfig {
   LoopClosingOptions loop;
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
-  /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area
-  /// (segmentation then runs before extraction rather than beside it).
+  /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area. Off, the
+  /// extractor spends it on the whole image as ORB-SLAM does. Either way, outside deterministic mode the
+  /// pyramid and FAST detection run beside segmentation and only the mask-dependent rest waits for the mask.
   bool extract_with_mask = true;
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order. The default runs the mapper on its own thread and segmentation beside extraction.
