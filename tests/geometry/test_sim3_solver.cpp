@@ -58,6 +58,13 @@ Sim3d loop_similarity() {
 
 double rotation_error(const Sim3d& a, const Sim3d& b) { return a.quaternion().angularDistance(b.quaternion()); }
 
+// `truth` moved by about 0.017 in translation and 0.2 degrees in rotation, and by `log_scale` in scale.
+Sim3d perturbed(const Sim3d& truth, double log_scale) {
+  Eigen::Matrix<double, 7, 1> nudge;
+  nudge << 0.01, 0.01, -0.01, 0.002, -0.002, 0.002, log_scale;
+  return Sim3d::exp(nudge) * truth;
+}
+
 }  // namespace
 
 TEST_CASE("estimate_sim3 recovers the similarity exactly from noise-free matches", "[sim3_solver]") {
@@ -91,9 +98,7 @@ TEST_CASE("estimate_sim3 with noisy keypoints and a third of the matches wrong",
 TEST_CASE("refine_sim3 reduces the error of a perturbed start by reprojection", "[sim3_solver]") {
   const Sim3d truth = loop_similarity();
   const std::vector<Sim3Match> matches = make_matches(truth, 80, 0.5, 0, 3);
-  Eigen::Matrix<double, 7, 1> nudge;
-  nudge << 0.01, 0.01, -0.01, 0.002, -0.002, 0.002, 0.005;
-  const Sim3d start = Sim3d::exp(nudge) * truth;
+  const Sim3d start = perturbed(truth, 0.005);
   const maskslam::Sim3Estimate refined = maskslam::refine_sim3(start, matches, kCamera, {});
   REQUIRE(refined.success);
   CHECK(refined.num_inliers == 80);
@@ -107,9 +112,7 @@ TEST_CASE("refine_sim3 reduces the error of a perturbed start by reprojection", 
 TEST_CASE("refine_sim3 with a fixed scale moves only rotation and translation", "[sim3_solver]") {
   const Sim3d truth = loop_similarity();
   const std::vector<Sim3Match> matches = make_matches(truth, 80, 0.0, 0, 3);
-  Eigen::Matrix<double, 7, 1> nudge;
-  nudge << 0.01, 0.01, -0.01, 0.002, -0.002, 0.002, 0.0;
-  const Sim3d start = Sim3d::exp(nudge) * truth;
+  const Sim3d start = perturbed(truth, 0.0);
   const maskslam::Sim3Estimate refined =
       maskslam::refine_sim3(start, matches, kCamera, {}, {}, maskslam::Sim3Scale::Fixed);
   REQUIRE(refined.success);
