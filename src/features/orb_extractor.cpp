@@ -241,16 +241,16 @@ void for_each_level(bool parallel, std::size_t n_levels, const Body& body) {
 }
 
 void check_image(const cv::Mat& image) {
-  if (image.empty()) throw InputError("OrbExtractor::extract: empty image");
+  if (image.empty()) throw InputError("OrbExtractor: empty image");
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3) {
-    throw InputError("OrbExtractor::extract: image must be CV_8UC1 or CV_8UC3, got type " +
+    throw InputError("OrbExtractor: image must be CV_8UC1 or CV_8UC3, got type " +
                      std::to_string(image.type()));
   }
 }
 
 void check_mask(const cv::Mat& mask, cv::Size image_size) {
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != image_size)) {
-    throw InputError("OrbExtractor::extract: mask must be CV_8UC1 of the image size " + std::to_string(image_size.width) +
+    throw InputError("OrbExtractor: mask must be CV_8UC1 of the image size " + std::to_string(image_size.width) +
                      "x" + std::to_string(image_size.height) + ", got type " + std::to_string(mask.type()) +
                      " and size " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
   }
