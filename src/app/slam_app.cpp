@@ -301,7 +301,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << "  \"program\": \"" << defaults.program << "\",\n"
        << "  \"dataset\": \"" << a.dataset << "\",\n"
        << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
-       << a.backend << "\", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
+       << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
+       << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
        << "  \"orb_features\": " << config.extractor.n_features << ",\n"
        << "  \"frames\": " << stats.size() << ",\n"
        << "  \"tracked_frames\": " << tracked << ",\n"

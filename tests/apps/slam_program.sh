@@ -28,11 +28,13 @@ grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no ke
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
 grep -q '"orb_features": 1000,' "$work/run/report.json" || fail "report.json does not give the camera.yaml's 1000 features"
+grep -q '"mask_dilation": 0,' "$work/run/report.json" || fail "report.json does not give the default mask dilation, 0"
 # A settings file without ORBextractor.nFeatures leaves the program's preset (driving: 2000) in force.
 grep -v '^ORBextractor.nFeatures' "$work/data/camera.yaml" > "$work/no_orb_budget.yaml"
 "$bin/driving_slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
-  --max-frames 3 --out "$work/run_preset" > /dev/null
+  --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null
 grep -q '"orb_features": 2000,' "$work/run_preset/report.json" || fail "a settings file without nFeatures replaced the preset"
+grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"
 # A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.
