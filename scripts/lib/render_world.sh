@@ -1,0 +1,13 @@
+# Sourced by the table scripts. render_world DIR WORLD KIND FRAMES SEED [more maskslam-synth arguments]
+# renders WORLD (KIND static, or dynamic with moving objects on 30 % of the image) into DIR unless DIR
+# already holds FRAMES frames. Needs $bin, the build's bin/.
+render_world() {
+  local dir=$1 world=$2 kind=$3 frames=$4 seed=$5
+  shift 5
+  if [ ! -f "$dir/groundtruth.txt" ] || [ "$(grep -vc '^#' "$dir/groundtruth.txt")" != "$frames" ]; then
+    rm -rf "$dir"
+    local kind_args=(--dynamic-fraction 0.3)
+    [ "$kind" = static ] && kind_args=(--static)
+    "$bin/maskslam-synth" --world "$world" --frames "$frames" --seed "$seed" "$@" "${kind_args[@]}" --out "$dir" >/dev/null
+  fi
+}
