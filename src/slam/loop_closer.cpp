@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <map>
+#include <memory>
 
 #include "map_bundle.hpp"
 #include "maskslam/features/matcher.hpp"
@@ -50,18 +52,6 @@ std::set<KeyFrameId> neighbourhood(const Map& map, KeyFrameId keyframe) {
   return group;
 }
 
-// The reference keyframe a point follows through the pose graph: the one that created it, or else its
-// oldest observer.
-std::optional<KeyFrameId> reference_of(const Map& map, const MapPoint& point) {
-  if (map.has_keyframe(point.first_keyframe) && point.observations.count(point.first_keyframe)) {
-    return point.first_keyframe;
-  }
-  for (const auto& [keyframe, index] : point.observations) {
-    if (map.has_keyframe(keyframe)) return keyframe;
-  }
-  return std::nullopt;
-}
-
 // The length of the keyframe path from `first` to `last` (by id), through the keyframes that still exist.
 double path_length(const Map& map, KeyFrameId first, KeyFrameId last) {
   double length = 0.0;
@@ -76,34 +66,56 @@ double path_length(const Map& map, KeyFrameId first, KeyFrameId last) {
 
 }  // namespace
 
-LoopCloser::LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend)
-    : map_(map), camera_(camera), options_(options), backend_(backend) {}
+struct LoopCloser::GlobalBundle {
+  detail::MapBundle bundle;
+  BundleSummary summary;
+  /// What the solve threw on its thread, for the mapper's thread to rethrow as an inline solve would.
+  std::exception_ptr error;
+  std::size_t closure = 0;
+  /// The first keyframe and point ids the problem does not hold: what has them was made while it solved.
+  KeyFrameId first_new_keyframe = 0;
+  MapPointId first_new_point = 0;
+};
+
+LoopCloser::LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend,
+                       bool background_global_ba)
+    : map_(map), camera_(camera), options_(options), backend_(backend), background_global_ba_(background_global_ba) {}
+
+LoopCloser::~LoopCloser() {
+  if (global_thread_.joinable()) global_thread_.join();
+}
 
 bool LoopCloser::process(KeyFrameId keyframe) {
   if (!active()) return false;
+  merge_global_ba(false);
+  std::unique_lock lock(map_.mutex());
+  if (!map_.has_keyframe(keyframe)) return false;
   std::optional<Candidate> accepted;
-  {
-    std::lock_guard lock(map_.mutex());
-    if (!map_.has_keyframe(keyframe)) return false;
-    for (KeyFrameId loop : detect(keyframe)) {
-      Candidate candidate;
-      if (verify(keyframe, loop, candidate)) {
-        accepted = std::move(candidate);
-        break;
-      }
+  for (KeyFrameId loop : detect(keyframe)) {
+    Candidate candidate;
+    if (verify(keyframe, loop, candidate)) {
+      accepted = std::move(candidate);
+      break;
     }
-    if (!accepted) return false;
-    closures_.push_back(correct(keyframe, *accepted));
-    groups_.clear();
-    last_loop_keyframe_ = keyframe;
   }
-  if (options_.global_ba_after_loop) {
-    const bool solved = optimize_global_map();
-    std::lock_guard lock(map_.mutex());
-    closures_.back().global_ba = solved;
+  if (!accepted) return false;
+  if (global_) {
+    // Merged after this correction, the solution of the poses before it would undo it. Waiting with the map
+    // released keeps the tracker going meanwhile.
+    lock.unlock();
+    merge_global_ba(true);
+    lock.lock();
+    if (!map_.has_keyframe(keyframe) || !map_.has_keyframe(accepted->keyframe)) return false;
   }
+  closures_.push_back(correct(keyframe, *accepted));
+  groups_.clear();
+  last_loop_keyframe_ = keyframe;
+  lock.unlock();
+  if (options_.global_ba_after_loop) start_global_ba();
   return true;
 }
+
+void LoopCloser::finish() { merge_global_ba(true); }
 
 std::vector<KeyFrameId> LoopCloser::detect(KeyFrameId current) {
   const bool too_early = map_.keyframe_count() < std::size_t(options_.min_keyframes) ||
@@ -353,7 +365,7 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
     const auto by = corrected_by.find(id);
     const std::optional<KeyFrameId> anchor = by != corrected_by.end() && map_.has_keyframe(by->second)
                                                  ? std::optional<KeyFrameId>(by->second)
-                                                 : reference_of(map_, point);
+                                                 : map_.reference_keyframe(point);
     if (!anchor) continue;
     const std::size_t n = node.at(*anchor);
     const Sim3d& optimised = graph.nodes[n].S_camera_world;
@@ -374,18 +386,51 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
   return closure;
 }
 
-bool LoopCloser::optimize_global_map() {
-  detail::MapBundle bundle;
+void LoopCloser::start_global_ba() {
+  auto global = std::make_unique<GlobalBundle>();
   {
     std::lock_guard lock(map_.mutex());
-    if (map_.keyframe_count() < 2) return false;
-    bundle = detail::build_global_bundle(map_, camera_);
+    if (map_.keyframe_count() < 2) return;
+    global->bundle = detail::build_global_bundle(map_, camera_);
+    global->closure = closures_.size() - 1;
+    global->first_new_keyframe = map_.keyframes().rbegin()->first + 1;
+    global->first_new_point = map_.points().empty() ? 0 : map_.points().rbegin()->first + 1;
   }
-  const BundleSummary summary = backend_.optimize_global(bundle.problem);
+  if (!background_global_ba_) {
+    global->summary = backend_.optimize_global(global->bundle.problem);
+    std::lock_guard lock(map_.mutex());
+    merge(*global);
+    return;
+  }
+  global_ = std::move(global);
+  global_solved_ = false;
+  global_thread_ = std::thread([this, job = global_.get()] {
+    try {
+      job->summary = backend_.optimize_global(job->bundle.problem);
+    } catch (...) {
+      job->error = std::current_exception();
+    }
+    global_solved_ = true;
+  });
+}
+
+void LoopCloser::merge_global_ba(bool wait) {
+  if (!global_ || (!wait && !global_solved_)) return;
+  global_thread_.join();
+  const std::unique_ptr<GlobalBundle> global = std::move(global_);
+  if (global->error) std::rethrow_exception(global->error);
   std::lock_guard lock(map_.mutex());
-  detail::apply_bundle(map_, bundle, summary);
+  merge(*global);
+}
+
+void LoopCloser::merge(const GlobalBundle& global) {
+  std::map<KeyFrameId, SE3d> before;
+  for (const auto& [id, keyframe] : map_.keyframes()) before.emplace(id, keyframe.T_camera_world);
+  detail::apply_bundle(map_, global.bundle, global.summary);
+  closures_[global.closure].global_ba = global.summary.usable;
+  if (!global.summary.usable) return;
+  map_.carry_along_correction(before, global.first_new_keyframe, global.first_new_point);
   if (on_correction_) on_correction_(map_);
-  return summary.usable;
 }
 
 }  // namespace maskslam

@@ -315,6 +315,44 @@ int Map::predict_octave(const MapPoint& p, double distance) const {
   return std::clamp(octave, 0, n_levels_ - 1);
 }
 
+std::optional<KeyFrameId> Map::reference_keyframe(const MapPoint& point) const {
+  if (has_keyframe(point.first_keyframe) && point.observations.count(point.first_keyframe)) {
+    return point.first_keyframe;
+  }
+  for (const auto& [keyframe, index] : point.observations) {
+    if (has_keyframe(keyframe)) return keyframe;
+  }
+  return std::nullopt;
+}
+
+int Map::carry_along_correction(const std::map<KeyFrameId, SE3d>& before, KeyFrameId first_new_keyframe,
+                                MapPointId first_new_point) {
+  const auto pose_before = [&](KeyFrameId id) -> const SE3d& {
+    const auto it = before.find(id);
+    if (it == before.end()) {
+      throw InputError("Map::carry_along_correction: no pose before the correction for keyframe " +
+                       std::to_string(id));
+    }
+    return it->second;
+  };
+  int carried = 0;
+  for (auto it = keyframes_.lower_bound(first_new_keyframe); it != keyframes_.end(); ++it) {
+    KeyFrame& keyframe = it->second;
+    if (!keyframe.has_parent || !has_keyframe(keyframe.parent)) continue;
+    keyframe.T_camera_world =
+        pose_before(it->first) * pose_before(keyframe.parent).inverse() * this->keyframe(keyframe.parent).T_camera_world;
+    ++carried;
+  }
+  for (auto it = points_.lower_bound(first_new_point); it != points_.end(); ++it) {
+    const std::optional<KeyFrameId> reference = reference_keyframe(it->second);
+    if (!reference) continue;
+    it->second.position_world =
+        this->keyframe(*reference).T_camera_world.inverse() * (pose_before(*reference) * it->second.position_world);
+    update_normal_and_depth(it->first);
+  }
+  return carried;
+}
+
 void Map::clear() {
   // Ids keep counting, so an id held from before the reset can never name a new keyframe or point.
   keyframes_.clear();

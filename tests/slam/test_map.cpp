@@ -1,3 +1,4 @@
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include "maskslam/error.hpp"
@@ -134,6 +135,51 @@ TEST_CASE("Scale-invariance distances follow the observing octave", "[map]") {
   CHECK(map.predict_octave(p, 4.0) == 2);
   CHECK(map.predict_octave(p, 4.0 * 1.44) == 0);
   CHECK(map.predict_octave(p, 0.01) == 7);
+}
+
+TEST_CASE("What was made after a snapshot follows the correction of the keyframes the snapshot held", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(40, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(40, {1, 0, 0}));
+  share_points(map, {a, b}, 0, 20);
+  const MapPointId old_point = map.add_map_point(Eigen::Vector3d(0.5, 0.2, 4), a);
+  map.add_observation(old_point, a, 39);
+  // Made while a background solve ran: c under b, d under c, and their points, anchored to b, c and d.
+  const MapPointId first_new_point = old_point + 1;
+  const KeyFrameId c = map.add_keyframe(make_keyframe(40, {2, 0, 0}));
+  share_points(map, {b, c}, 20, 18);
+  const KeyFrameId d = map.add_keyframe(make_keyframe(40, {3, 0.5, 0}));
+  share_points(map, {c, d}, 0, 16);
+  for (KeyFrameId id : {a, b, c, d}) map.update_covisibility(id);
+  REQUIRE(map.keyframe(c).parent == b);
+  REQUIRE(map.keyframe(d).parent == c);
+  const MapPointId by_d = map.add_map_point(Eigen::Vector3d(3, 1, 5), d);
+  map.add_observation(by_d, d, 39);
+  std::map<MapPointId, Eigen::Vector3d> made;
+  for (auto it = map.points().lower_bound(first_new_point); it != map.points().end(); ++it) {
+    made.emplace(it->first, it->second.position_world);
+  }
+  REQUIRE(made.size() == 18 + 16 + 1);
+
+  std::map<KeyFrameId, SE3d> before;
+  for (const auto& [id, keyframe] : map.keyframes()) before.emplace(id, keyframe.T_camera_world);
+  // The solve moved the snapshot's keyframes as if the world had turned 10 degrees about z and shifted:
+  // a camera sees at W X what it saw at X.
+  const SE3d W(Eigen::Quaterniond(Eigen::AngleAxisd(0.1745, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0.5, -0.2, 0.1));
+  for (KeyFrameId id : {a, b}) map.keyframe(id).T_camera_world = before.at(id) * W.inverse();
+
+  CHECK(map.carry_along_correction(before, c, first_new_point) == 2);
+  for (KeyFrameId id : {c, d}) {
+    const SE3d expected = before.at(id) * W.inverse();
+    CHECK((map.keyframe(id).T_camera_world.matrix() - expected.matrix()).norm() < 1e-12);
+  }
+  for (const auto& [id, position] : made) CHECK((map.point(id).position_world - W * position).norm() < 1e-12);
+  // The solve placed the points it held itself.
+  CHECK(map.point(old_point).position_world == Eigen::Vector3d(0.5, 0.2, 4));
+
+  before.erase(b);
+  CHECK_THROWS_WITH(map.carry_along_correction(before, c, first_new_point),
+                    Catch::Contains("no pose before the correction for keyframe 1"));
 }
 
 TEST_CASE("Map rejects inconsistent input with InputError", "[map]") {

@@ -14,7 +14,10 @@
 //   it reports usable = false and leaves what it cannot improve unchanged; only a malformed problem (an
 //   observation indexing a keyframe or point that does not exist) throws maskslam::InputError;
 // - the same problem given to the same backend yields the same result (fixed thread count).
-// Backends are held by value (movable), own an Options struct, and are called from one thread at a time.
+// Backends are held by value (movable) and own an Options struct. Outside deterministic mode System calls
+// one backend from three threads at once (the tracker's optimize_pose, the mapper's optimize_local, a loop's
+// optimize_global in the background), so the calls must not share mutable state; CeresBackend's and
+// NoBackend's are const and keep none.
 //
 // Optionally a backend also solves a 7-DoF pose graph (OptimizesPoseGraph below): optimize_pose_graph(
 // PoseGraphProblem&) moves the nodes not marked fixed and returns a PoseGraphSummary, under the same rules

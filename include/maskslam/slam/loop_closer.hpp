@@ -1,9 +1,12 @@
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <set>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -27,7 +30,7 @@ struct LoopClosure {
   /// Matches of the loop neighbourhood's points in the current keyframe, the Sim3 inliers included.
   int loop_matches = 0;
   /// Pose-graph cost before and after, and whether the global bundle adjustment afterwards gave a usable
-  /// solution.
+  /// solution (when it solves in the background: once it has been merged).
   double graph_initial_cost = 0.0;
   double graph_final_cost = 0.0;
   bool global_ba = false;
@@ -45,16 +48,27 @@ struct LoopClosure {
 ///    covisibility) is optimised as a 7-DoF pose graph with the loop keyframe fixed, every point follows
 ///    its reference keyframe, and a global bundle adjustment finishes.
 /// The map is locked for detection and correction and released while the global bundle adjustment solves.
+/// With `background_global_ba` that solve runs on a thread of its own, as ORB-SLAM2's does, so that local
+/// mapping goes on meanwhile; the next process() (or finish()) merges the solution into the map that grew:
+/// the keyframes made since follow their spanning-tree parents and the new points their reference
+/// keyframes. Without it process() returns after the global bundle adjustment, which is repeatable.
 class LoopCloser {
  public:
   /// Called, with the map locked, after the keyframes moved, so the tracker can move its last frame along.
   using CorrectionCallback = std::function<void(const Map& map)>;
 
-  LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend);
+  LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend,
+             bool background_global_ba = false);
+  ~LoopCloser();
+  LoopCloser(const LoopCloser&) = delete;
+  LoopCloser& operator=(const LoopCloser&) = delete;
 
   /// Looks for a loop at the keyframe (already locally mapped) and closes it; returns whether it did.
-  /// Does nothing when disabled or when the backend cannot solve pose graphs.
+  /// Does nothing when disabled or when the backend cannot solve pose graphs. Call it from one thread (the
+  /// mapper's), which is also where a background global bundle adjustment is merged.
   bool process(KeyFrameId keyframe);
+  /// Waits for a background global bundle adjustment and merges it; call once the mapper has stopped.
+  void finish();
 
   void set_correction_callback(CorrectionCallback callback) { on_correction_ = std::move(callback); }
   /// Whether process() can close loops: enabled, and the backend solves pose graphs.
@@ -77,8 +91,15 @@ class LoopCloser {
   std::vector<KeyFrameId> detect(KeyFrameId current);
   bool verify(KeyFrameId current, KeyFrameId loop, Candidate& candidate) const;
   LoopClosure correct(KeyFrameId current, const Candidate& candidate);
-  /// Global BA with the map released while it solves; returns whether the solution was usable.
-  bool optimize_global_map();
+  struct GlobalBundle;
+  /// Builds the global bundle adjustment of the closure just made and solves it, inline or in the
+  /// background; the map must not be locked.
+  void start_global_ba();
+  /// Merges a background solution that has finished, or with `wait` the one running; locks the map itself.
+  /// Rethrows what the solve threw.
+  void merge_global_ba(bool wait);
+  /// With the map locked: the solution into the map, and what was made meanwhile carried along.
+  void merge(const GlobalBundle& global);
 
   Map& map_;
   PinholeCamera camera_;
@@ -90,6 +111,10 @@ class LoopCloser {
   std::vector<std::pair<KeyFrameId, KeyFrameId>> loop_edges_;
   std::vector<LoopClosure> closures_;
   std::optional<KeyFrameId> last_loop_keyframe_;
+  bool background_global_ba_;
+  std::unique_ptr<GlobalBundle> global_;
+  std::atomic<bool> global_solved_{false};
+  std::thread global_thread_;
 };
 
 }  // namespace maskslam

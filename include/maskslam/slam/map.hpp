@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "maskslam/place/keyframe_database.hpp"
@@ -47,6 +48,19 @@ class Map {
   std::vector<KeyFrameId> best_covisible(KeyFrameId keyframe, std::size_t n) const;
   std::vector<KeyFrameId> covisible_at_least(KeyFrameId keyframe, int min_shared) const;
   std::vector<KeyFrameId> children(KeyFrameId keyframe) const;
+
+  /// The keyframe a point moves with when keyframes are corrected: the one that made it, while it still
+  /// observes it, or else its oldest observer; none for a point no keyframe observes.
+  std::optional<KeyFrameId> reference_keyframe(const MapPoint& point) const;
+  /// Carries what was made after a snapshot of the map along with a correction of the keyframes the
+  /// snapshot held, as ORB-SLAM2 merges a global bundle adjustment solved in the background. `before` holds
+  /// every keyframe's T_camera_world as it was before the correction. Each keyframe with id >=
+  /// first_new_keyframe keeps its pose relative to its spanning-tree parent (in id order, so that a parent
+  /// made meanwhile has moved first), and each point with id >= first_new_point keeps its position relative
+  /// to its reference keyframe. Returns the number of keyframes carried. InputError when `before` lacks a
+  /// keyframe that is needed.
+  int carry_along_correction(const std::map<KeyFrameId, SE3d>& before, KeyFrameId first_new_keyframe,
+                             MapPointId first_new_point);
 
   /// Chooses the point's most representative descriptor among its observations.
   void update_descriptor(MapPointId point);

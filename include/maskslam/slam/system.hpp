@@ -14,7 +14,8 @@
 ///
 /// With config.deterministic the whole pipeline runs inline on the calling thread and a run is
 /// bit-for-bit repeatable; by default local mapping and then loop closing run on their own thread, one
-/// keyframe after the other, and segmentation beside feature extraction.
+/// keyframe after the other, a closed loop's global bundle adjustment on a third (merged when it is done),
+/// and segmentation beside feature extraction.
 
 #include <chrono>
 #include <cmath>
@@ -89,7 +90,7 @@ class System {
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
         tracker_(map_, camera_, config_, BackendRef(backend_)),
         mapper_(map_, camera_, config_.mapper, BackendRef(backend_)),
-        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_)) {
+        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_), !config_.deterministic) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
     loop_closer_.set_correction_callback([this](const Map& map) { tracker_.follow_map(map); });
     if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
@@ -179,6 +180,7 @@ class System {
   /// Call once at the end of a run, before reading the map or the trajectory for evaluation.
   void finish() {
     stop_mapper();
+    loop_closer_.finish();
     if (config_.global_ba_at_finish && !finished_) mapper_.optimize_global();
     finished_ = true;
   }
