@@ -37,13 +37,19 @@ KeyFrameId LocalMapper::insert_keyframe(const Frame& frame) {
 }
 
 void LocalMapper::map_keyframe(KeyFrameId keyframe) {
-  {
-    std::lock_guard lock(map_.mutex());
-    if (!map_.has_keyframe(keyframe)) return;
-    cull_recent_points(keyframe);
-    triangulate_new_points(keyframe);
-    fuse_duplicates(keyframe);
-  }
+  add_new_points(keyframe);
+  refine_around(keyframe);
+}
+
+void LocalMapper::add_new_points(KeyFrameId keyframe) {
+  std::lock_guard lock(map_.mutex());
+  if (!map_.has_keyframe(keyframe)) return;
+  cull_recent_points(keyframe);
+  triangulate_new_points(keyframe);
+  fuse_duplicates(keyframe);
+}
+
+void LocalMapper::refine_around(KeyFrameId keyframe) {
   local_bundle_adjustment(keyframe);
   std::lock_guard lock(map_.mutex());
   if (map_.has_keyframe(keyframe)) cull_redundant_keyframes(keyframe);

@@ -291,9 +291,10 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
     const RenderedFrame frame = world.render(i);
     shots.push_back({frame.image, frame.mask, frame.T_world_camera});
   }
-  const auto drive = [&](bool loop_closing) {
+  const auto drive = [&](bool loop_closing, bool deterministic = true) {
     SystemConfig config = deterministic_config(world, 1000);
     config.loop.enabled = loop_closing;
+    config.deterministic = deterministic;
     System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
     RunSummary summary;
     for (int k = 0; k < kLap + kSecondLap; ++k) {
@@ -334,4 +335,16 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
   // 0.000499, keyframes 0.000491; 0.000545 (1.11x) before frames followed the scale.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
+
+  // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
+  // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat: in 5
+  // runs 3 closed the loop (ATE 0.000440-0.000507) and 2 did not (0.00162, 0.00176), their second lap's
+  // 40 frames making too few keyframes for the three-keyframe consistency check. So the bound is the
+  // static world's: under 1 % of the lap.
+  const RunSummary threaded = drive(true, false);
+  const double threaded_rmse = ate_rmse(threaded);
+  INFO("threaded ATE " << threaded_rmse << " with " << threaded.loops.size() << " loops");
+  CHECK(threaded.tracked_after_init == threaded.frames_after_init);
+  for (const LoopClosure& loop : threaded.loops) CHECK(loop.global_ba);
+  CHECK(threaded_rmse < 0.01 * closed.path_length);
 }

@@ -29,8 +29,14 @@ class LocalMapper {
   /// Turns the frame into a keyframe of the map (its tracked points observed by it). Quick: the tracker
   /// calls it inline so the new keyframe is its reference at once.
   KeyFrameId insert_keyframe(const Frame& frame);
-  /// The mapping proper of an inserted keyframe; this is what runs on the mapper thread.
+  /// The mapping proper of an inserted keyframe, what runs on the mapper thread: add_new_points, then
+  /// refine_around.
   void map_keyframe(KeyFrameId keyframe);
+  /// Culling of young points, triangulation of new ones with covisible keyframes and fusion of duplicates:
+  /// the part of mapping the tracker needs before it goes on past the keyframe.
+  void add_new_points(KeyFrameId keyframe);
+  /// Local bundle adjustment over the covisibility window and culling of redundant keyframes.
+  void refine_around(KeyFrameId keyframe);
   /// Global bundle adjustment over every keyframe and point (the first keyframe fixed).
   void optimize_global();
 

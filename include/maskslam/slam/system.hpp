@@ -161,9 +161,13 @@ class System {
       result.loop_closed = loop_closer_.process(*keyframe);
       result.mapping_ms = detail::milliseconds_since(mapping_start);
     } else if (keyframe) {
-      std::lock_guard lock(queue_mutex_);
+      std::unique_lock lock(queue_mutex_);
       queue_.push_back(*keyframe);
+      ++keyframes_handed_;
       queue_changed_.notify_one();
+      if (config_.wait_for_new_points && worker_.joinable()) {
+        points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_; });
+      }
     }
     result.segmentation_ms = segmentation_ms;
     result.extraction_ms = extraction_ms;
@@ -242,7 +246,12 @@ class System {
       queue_.pop_front();
       mapper_busy_ = true;
       lock.unlock();
-      mapper_.map_keyframe(id);
+      mapper_.add_new_points(id);
+      lock.lock();
+      ++keyframes_with_points_;
+      points_added_.notify_one();
+      lock.unlock();
+      mapper_.refine_around(id);
       loop_closer_.process(id);
       lock.lock();
       mapper_busy_ = false;
@@ -278,6 +287,10 @@ class System {
   std::thread worker_;
   std::mutex queue_mutex_;
   std::condition_variable queue_changed_;
+  std::condition_variable points_added_;
+  /// Keyframes handed to the mapper thread, and those whose new points it has added.
+  std::uint64_t keyframes_handed_ = 0;
+  std::uint64_t keyframes_with_points_ = 0;
   std::deque<KeyFrameId> queue_;
   bool mapper_busy_ = false;
   bool stop_ = false;

@@ -113,6 +113,11 @@ struct SystemConfig {
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order. The default runs the mapper on its own thread and segmentation beside extraction.
   bool deterministic = false;
+  /// Outside deterministic mode: a frame that makes a keyframe returns once the mapper has triangulated
+  /// that keyframe's new points; its local bundle adjustment still runs beside the frames that follow. Off,
+  /// as in ORB-SLAM, the tracker never waits for the mapper. Then, when frames come faster than the mapper
+  /// maps them, the tracker runs ahead of the points it needs (docs/slam.md, "Threads").
+  bool wait_for_new_points = true;
   /// Global bundle adjustment over the whole map when the run finishes.
   bool global_ba_at_finish = true;
   /// The ORB vocabulary (a file Vocabulary::save or `maskslam-vocab` wrote) that indexes the keyframes for
