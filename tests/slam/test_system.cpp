@@ -149,7 +149,7 @@ TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {
   }
 }
 
-TEST_CASE("System rejects malformed images with InputError", "[system]") {
+TEST_CASE("System rejects malformed images, and frames after finish(), with InputError", "[system]") {
   const World world = make_world("endoscope", small_world(3, false));
   System<NoSegmenter, NoRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
   const cv::Mat good = world.render(0).image;
@@ -159,6 +159,8 @@ TEST_CASE("System rejects malformed images with InputError", "[system]") {
   CHECK_THROWS_AS(slam.track(good, std::nan("")), InputError);
   CHECK_NOTHROW(slam.track(good, 1.0));
   CHECK_THROWS_AS(slam.track(good, 1.0), InputError);
+  slam.finish();
+  CHECK_THROWS_WITH(slam.track(good, 2.0), Catch::Contains("finish() was called"));
   PinholeCamera broken = world.camera();
   broken.fx = -1;
   CHECK_THROWS_AS((System<NoSegmenter, NoRejector, CeresBackend>(broken, deterministic_config(world))), InputError);

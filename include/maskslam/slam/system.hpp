@@ -102,10 +102,12 @@ class System {
 
   /// Tracks one image (CV_8UC1 or CV_8UC3 BGR, of the camera's size; timestamps in seconds, increasing).
   /// `ground_truth_mask` is what GroundTruthMasks hands on. Throws InputError for an image or timestamp
-  /// that breaks these rules; a frame that cannot be tracked (blank, every keypoint rejected) is reported
-  /// as Lost or Initializing with the reason, never thrown.
+  /// that breaks these rules, or once finish() has been called; a frame that cannot be tracked (blank,
+  /// every keypoint rejected) is reported as Lost or Initializing with the reason, never thrown.
   TrackResult track(const cv::Mat& image, double timestamp, const cv::Mat* ground_truth_mask = nullptr) {
     const auto start = std::chrono::steady_clock::now();
+    // After finish() the mapper thread is gone: keyframes would queue unmapped and the map stop growing.
+    if (finished_) throw InputError("System::track: the run is finished (finish() was called); start a new System");
     detail::check_track_input(image, timestamp, camera_, previous_timestamp_);
     previous_timestamp_ = timestamp;
 
