@@ -167,7 +167,7 @@ class System {
       queue_.push_back(*keyframe);
       ++keyframes_handed_;
       queue_changed_.notify_one();
-      if (config_.wait_for_new_points && worker_.joinable()) {
+      if (config_.wait_for_new_points) {
         points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_; });
       }
     }
