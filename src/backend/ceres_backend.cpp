@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <stop_token>
 #include <string>
 #include <utility>
 #include <vector>
@@ -149,10 +150,22 @@ struct PassResult {
   double final_cost = 0.0;
 };
 
+// Ends a solve after the iteration in which a stop was requested; Ceres keeps that iteration's parameters.
+class StopWhenRequested : public ceres::IterationCallback {
+ public:
+  explicit StopWhenRequested(std::stop_token stop) : stop_(std::move(stop)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return stop_.stop_requested() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  std::stop_token stop_;
+};
+
 // One Levenberg-Marquardt solve over the active residuals. On failure the parameters are restored.
 PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const std::vector<Residual>& residuals,
-                      const std::vector<bool>& active, bool robust, int iterations,
-                      const CeresBackendOptions& options) {
+                      const std::vector<bool>& active, bool robust, int iterations, const CeresBackendOptions& options,
+                      const std::stop_token& stop = {}) {
   PassResult result;
   std::vector<std::size_t> used;
   for (std::size_t k = 0; k < residuals.size(); ++k) {
@@ -210,6 +223,8 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
   solver_options.num_threads = std::max(1, options.threads);
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
+  StopWhenRequested stop_when_requested(stop);
+  if (stop.stop_possible()) solver_options.callbacks.push_back(&stop_when_requested);
   if (moving_points && moving_poses > 0) {
     solver_options.linear_solver_type = moving_poses <= kDenseSchurMaxKeyframes ||
                                                 !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
@@ -296,8 +311,10 @@ BundleSummary run_bundle(BundleProblem& problem, const std::vector<std::pair<boo
   BundleSummary summary;
   bool first_pass = true;
   for (const auto& [robust, iterations] : passes) {
+    if (problem.stop.stop_requested()) break;
     if (!first_pass) active = classify(problem.camera, parameters, residuals, options.outlier_chi2);
-    const PassResult pass = solve_pass(problem.camera, parameters, residuals, active, robust, iterations, options);
+    const PassResult pass =
+        solve_pass(problem.camera, parameters, residuals, active, robust, iterations, options, problem.stop);
     if (!pass.usable) break;
     if (first_pass) summary.initial_cost = pass.initial_cost;
     summary.final_cost = pass.final_cost;

@@ -49,8 +49,8 @@ void LocalMapper::add_new_points(KeyFrameId keyframe) {
   fuse_duplicates(keyframe);
 }
 
-void LocalMapper::refine_around(KeyFrameId keyframe) {
-  local_bundle_adjustment(keyframe);
+void LocalMapper::refine_around(KeyFrameId keyframe, const std::stop_token& stop) {
+  local_bundle_adjustment(keyframe, stop);
   std::lock_guard lock(map_.mutex());
   if (map_.has_keyframe(keyframe)) cull_redundant_keyframes(keyframe);
 }
@@ -199,7 +199,8 @@ void LocalMapper::fuse_duplicates(KeyFrameId current) {
   map_.update_covisibility(current);
 }
 
-void LocalMapper::local_bundle_adjustment(KeyFrameId current) {
+void LocalMapper::local_bundle_adjustment(KeyFrameId current, const std::stop_token& stop) {
+  if (stop.stop_requested()) return;
   detail::MapBundle bundle;
   {
     std::lock_guard lock(map_.mutex());
@@ -213,6 +214,7 @@ void LocalMapper::local_bundle_adjustment(KeyFrameId current) {
     bundle = detail::build_bundle(map_, camera_, window, {oldest});
   }
   if (bundle.problem.observations.empty()) return;
+  bundle.problem.stop = stop;
   const BundleSummary summary = backend_.optimize_local(bundle.problem);
   std::lock_guard lock(map_.mutex());
   detail::apply_bundle(map_, bundle, summary);

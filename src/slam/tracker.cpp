@@ -108,7 +108,9 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   result.state = TrackingState::Ok;
   result.T_world_camera = frame.T_camera_world.inverse();
   result.tracked_points = frame.matched_inliers();
-  result.new_keyframe = need_keyframe(frame, mapper_idle);
+  const KeyframeNeed need = need_keyframe(frame, mapper_idle);
+  result.new_keyframe = need == KeyframeNeed::Now;
+  result.keyframe_deferred = need == KeyframeNeed::WhenMapperFree;
   most_tracked_since_keyframe_ = std::max(most_tracked_since_keyframe_, result.tracked_points);
   discard_outliers(frame);
   last_frame_ = frame;
@@ -482,15 +484,15 @@ bool Tracker::relocalize(Frame& frame) {
   return false;
 }
 
-bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
+Tracker::KeyframeNeed Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
   const TrackerOptions& options = config_.tracker;
   const int max_frames = options.max_frames_between_keyframes > 0 ? options.max_frames_between_keyframes
                                                                   : std::max(1, int(std::lround(config_.fps)));
   if (frame.index < last_relocalization_frame_ + std::uint64_t(max_frames) &&
       map_.keyframe_count() > std::size_t(max_frames)) {
-    return false;
+    return KeyframeNeed::None;
   }
-  if (!map_.has_keyframe(reference_keyframe_)) return true;
+  if (!map_.has_keyframe(reference_keyframe_)) return KeyframeNeed::Now;
   const std::size_t min_observations = map_.keyframe_count() <= 2 ? 2 : 3;
   int reference_points = 0;
   for (MapPointId point : map_.keyframe(reference_keyframe_).map_points) {
@@ -503,12 +505,13 @@ bool Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
   const bool urgent = falling || tracked < options.urgent_keyframe_ratio * reference_points;
   const auto spacing = std::uint64_t(std::max(0, options.min_frames_between_keyframes));
   if (!urgent && frame.index < last_keyframe_frame_ + spacing) {
-    return false;
+    return KeyframeNeed::None;
   }
   const bool timeout = frame.index >= last_keyframe_frame_ + std::uint64_t(max_frames);
   const bool weak = (falling || tracked < options.keyframe_tracked_ratio * reference_points) &&
                     tracked > options.min_keyframe_tracked;
-  return (timeout || mapper_idle) && weak;
+  if (!weak) return KeyframeNeed::None;
+  return timeout || mapper_idle ? KeyframeNeed::Now : KeyframeNeed::WhenMapperFree;
 }
 
 SE3d Tracker::offset_now(const FrameRecord& record, const KeyFrame& reference) {

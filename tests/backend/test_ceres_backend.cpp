@@ -3,6 +3,7 @@
 #include <type_traits>
 #include <cmath>
 #include <limits>
+#include <stop_token>
 
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
@@ -70,6 +71,38 @@ TEST_CASE("local BA recovers perturbed poses and points of a noise-free scene", 
   CHECK(max_point_error(scene.problem, scene) < 1e-6);
   // Fixed keyframes did not move at all.
   CHECK((scene.problem.keyframes[0].T_camera_world.matrix() - scene.T_camera_world_truth[0].matrix()).norm() == 0.0);
+}
+
+TEST_CASE("local BA gives way once its stop is requested, and a live token changes nothing", "[backend][ceres]") {
+  SyntheticBundle scene = window_scene({});
+  maskslam::perturb_bundle(scene.problem, 0.01, 0.05, 0.1, 99);
+  const BundleProblem perturbed = scene.problem;
+
+  // A token that could stop but does not: the same solution to the bit as with the default token.
+  std::stop_source live;
+  BundleProblem with_token = perturbed;
+  with_token.stop = live.get_token();
+  BundleProblem without_token = perturbed;
+  const auto solved = CeresBackend().optimize_local(with_token);
+  CHECK(CeresBackend().optimize_local(without_token).iterations == solved.iterations);
+  CHECK(solved.usable);
+  for (std::size_t i = 0; i < perturbed.keyframes.size(); ++i) {
+    CHECK((with_token.keyframes[i].T_camera_world.matrix() - without_token.keyframes[i].T_camera_world.matrix())
+              .norm() == 0.0);
+  }
+
+  // Stopped before it began (a frame asked for the mapper before this adjustment started): nothing moves, and
+  // the observations are still classified, at the start.
+  std::stop_source stopped;
+  stopped.request_stop();
+  BundleProblem given_way = perturbed;
+  given_way.stop = stopped.get_token();
+  const auto summary = CeresBackend().optimize_local(given_way);
+  CHECK_FALSE(summary.usable);
+  CHECK(summary.iterations == 0);
+  CHECK(summary.inlier.size() == perturbed.observations.size());
+  CHECK(max_pose_error(given_way, scene) == max_pose_error(perturbed, scene));
+  CHECK(max_point_error(given_way, scene) == max_point_error(perturbed, scene));
 }
 
 TEST_CASE("global BA with one fixed keyframe recovers the scene up to scale", "[backend][ceres]") {

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,9 @@ struct BundleProblem {
   std::vector<BundleKeyframe> keyframes;
   std::vector<BundlePoint> points;
   std::vector<BundleObservation> observations;
+  /// Once stop_requested(), optimize_local may end early with what it has reached (see concepts/backend.hpp).
+  /// The default token never stops.
+  std::stop_token stop;
 };
 
 /// Throws InputError for an invalid camera or an observation that refers to a keyframe or point the

@@ -12,6 +12,8 @@
 //   uses the inliers only, and the Huber loss is dropped for the last rounds.
 // - optimize_global: every keyframe and point, the same gauge rule, Huber loss.
 // - optimize_pose_graph: the similarity pose graph of loop closing (src/backend/ceres_pose_graph.cpp).
+// A bundle problem's stop token, once requested, ends the solve after the current iteration with the
+// solution so far; a pass not yet begun is skipped.
 // Observations with a point behind the camera or a non-positive sigma are outliers from the start. A camera
 // that fails PinholeCamera::validate() or an observation indexing a missing keyframe or point throws
 // InputError; a problem the solver cannot improve is left as it was, with usable = false.

@@ -13,7 +13,11 @@
 // - no call throws on a degenerate problem (no observations, a point behind the camera, a NaN start):
 //   it reports usable = false and leaves what it cannot improve unchanged; only a malformed problem (an
 //   observation indexing a keyframe or point that does not exist) throws maskslam::InputError;
-// - the same problem given to the same backend yields the same result (fixed thread count).
+// - the same problem given to the same backend yields the same result (fixed thread count);
+// - optimize_local may end early once problem.stop.stop_requested(), with the solution reached so far (or
+//   unchanged and usable = false if it had not begun). The threaded System requests it when the tracker needs
+//   a keyframe while the mapper is still adjusting the last one, as ORB-SLAM interrupts its local BA; a
+//   backend that ignores the token is correct, it only keeps the tracker waiting for its keyframe.
 // Backends are held by value (movable) and own an Options struct. Outside deterministic mode System calls
 // one backend from three threads at once (the tracker's optimize_pose, the mapper's optimize_local, a loop's
 // optimize_global in the background), so the calls must not share mutable state; CeresBackend's and

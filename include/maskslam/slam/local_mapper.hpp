@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <stop_token>
 #include <vector>
 
 #include "maskslam/geometry/camera.hpp"
@@ -35,8 +36,9 @@ class LocalMapper {
   /// Culling of young points, triangulation of new ones with covisible keyframes and fusion of duplicates:
   /// the part of mapping the tracker needs before it goes on past the keyframe.
   void add_new_points(KeyFrameId keyframe);
-  /// Local bundle adjustment over the covisibility window and culling of redundant keyframes.
-  void refine_around(KeyFrameId keyframe);
+  /// Local bundle adjustment over the covisibility window and culling of redundant keyframes. Once `stop` is
+  /// requested the bundle adjustment gives way (ends early, or is skipped if it has not begun); culling still runs.
+  void refine_around(KeyFrameId keyframe, const std::stop_token& stop = {});
   /// Global bundle adjustment over every keyframe and point (the first keyframe fixed).
   void optimize_global();
 
@@ -49,7 +51,7 @@ class LocalMapper {
   void cull_recent_points(KeyFrameId current);
   void triangulate_new_points(KeyFrameId current);
   void fuse_duplicates(KeyFrameId current);
-  void local_bundle_adjustment(KeyFrameId current);
+  void local_bundle_adjustment(KeyFrameId current, const std::stop_token& stop);
   void cull_redundant_keyframes(KeyFrameId current);
 
   Map& map_;

@@ -26,6 +26,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
+#include <stop_token>
 #include <thread>
 #include <vector>
 
@@ -150,6 +151,10 @@ class System {
     Frame frame = detail::build_frame(image, features, keep, camera_, frame_index_++, timestamp);
     previous_features_ = std::move(features);
     TrackResult result = tracker_.track(frame, mapper_idle());
+    if (result.keyframe_deferred) {
+      std::lock_guard lock(queue_mutex_);
+      refinement_stop_.request_stop();
+    }
     std::optional<KeyFrameId> keyframe;
     if (result.new_keyframe) {
       keyframe = mapper_.insert_keyframe(frame);
@@ -247,13 +252,15 @@ class System {
       const KeyFrameId id = queue_.front();
       queue_.pop_front();
       mapper_busy_ = true;
+      refinement_stop_ = std::stop_source();
+      const std::stop_token stop = refinement_stop_.get_token();
       lock.unlock();
       mapper_.add_new_points(id);
       lock.lock();
       ++keyframes_with_points_;
       points_added_.notify_one();
       lock.unlock();
-      mapper_.refine_around(id);
+      mapper_.refine_around(id, stop);
       loop_closer_.process(id);
       lock.lock();
       mapper_busy_ = false;
@@ -295,6 +302,8 @@ class System {
   std::uint64_t keyframes_with_points_ = 0;
   std::deque<KeyFrameId> queue_;
   bool mapper_busy_ = false;
+  /// Stops the local bundle adjustment of the keyframe being mapped, when a frame needs a keyframe.
+  std::stop_source refinement_stop_;
   bool stop_ = false;
 };
 

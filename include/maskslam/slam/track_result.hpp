@@ -30,6 +30,9 @@ struct TrackResult {
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
   bool new_keyframe = false;
+  /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was
+  /// asked to give way, so that one of the next frames can (ORB-SLAM interrupts its local BA the same way).
+  bool keyframe_deferred = false;
   /// Loop closing, run inline (deterministic mode only), closed a loop at this frame's keyframe; the threaded
   /// mapper's loops are in System::loop_closer().closures().
   bool loop_closed = false;

@@ -27,7 +27,8 @@ class Tracker {
 
   /// Tracks one frame. `mapper_idle` says whether the local mapper could take a keyframe now. When the
   /// result says new_keyframe, the caller hands `frame` (with its matches) to the mapper and then calls
-  /// keyframe_inserted with the id the mapper gave it (map locked by the caller).
+  /// keyframe_inserted with the id the mapper gave it (map locked by the caller); when it says
+  /// keyframe_deferred, the caller should make the mapper free soon.
   TrackResult track(Frame& frame, bool mapper_idle);
   void keyframe_inserted(KeyFrameId id);
   /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
@@ -65,7 +66,8 @@ class Tracker {
   /// returns the inlier count.
   int optimize_pose(Frame& frame);
   void discard_outliers(Frame& frame);
-  bool need_keyframe(const Frame& frame, bool mapper_idle) const;
+  enum class KeyframeNeed { None, Now, WhenMapperFree };
+  KeyframeNeed need_keyframe(const Frame& frame, bool mapper_idle) const;
   double scale(int octave) const;
 
   Map& map_;
