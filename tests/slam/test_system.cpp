@@ -345,13 +345,14 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat, and
   // threaded tracking depends on how much CPU the mapper gets: the stretch from frame 190 to 215 is marginal
   // (31 to 60 points tracked even inline; endoscope_config() loses it there inline), and a starved mapper
-  // makes its keyframes late. Alone on 2 cores, 5 of 5 runs tracked every frame. With two busy loops beside
-  // it, an ASan build lost track at frame 147-213 in 3 of 3 runs, and 2 of 5 once the local BA gave way to a
-  // frame that needed a keyframe, and a Release build with a compile on the other core in 2 of 3. CI, running
-  // the ASan build two tests at a time, failed on such a run. Every lost run relocalised by frame 290, when
-  // the camera came back over the first keyframes. So this checks what holds however the threads are scheduled: the second lap is tracked, every
-  // merged loop had its global BA, and the ATE of the tracked frames is under 1 % of the lap, the static
-  // world's bound (0.00084-0.00176 in the runs that lost track).
+  // makes its keyframes late. Alone on 2 cores, 5 of 5 Release runs tracked every frame (before the local BA
+  // gave way to frames needing a keyframe). With two busy loops beside it, an ASan build lost the stretch
+  // (first at frame 146-212) in 3 of 3 runs, and in 2 of 5 once the local BA gave way; a Release build with a
+  // compile on the other core lost it in 2 of 5. CI, running the ASan build two tests at a time, failed on
+  // such a run. Every lost run relocalised by frame 290, when the camera came back over the first keyframes.
+  // So this checks what holds however the threads are scheduled: the second lap is tracked, every merged loop
+  // had its global BA, and the ATE of the tracked frames is under 1 % of the lap, the static world's bound
+  // (0.000697-0.00176 in the runs that lost the stretch).
   const RunSummary threaded = drive(true, false);
   const double threaded_rmse = ate_rmse(threaded);
   INFO("threaded ATE " << threaded_rmse << " with " << threaded.loops.size() << " loops, "
