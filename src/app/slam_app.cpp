@@ -145,15 +145,16 @@ struct FrameStats {
 void write_frame_log(const std::filesystem::path& path, const std::vector<FrameStats>& stats) {
   std::ofstream out(path);
   if (!out) throw InputError("cannot write", path.string());
-  out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,segmentation_ms,"
-         "extraction_ms,tracking_ms,mapping_ms,total_ms,reason\n";
+  out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,"
+         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason\n";
   out << std::setprecision(9);
   for (const FrameStats& s : stats) {
     const TrackResult& r = s.result;
     std::string reason = r.reason;
     std::replace(reason.begin(), reason.end(), '"', '\'');
     out << s.timestamp << ',' << to_string(r.state) << ',' << r.tracked_points << ',' << r.keypoints_extracted << ','
-        << r.keypoints_rejected << ',' << int(r.new_keyframe) << ',' << r.segmentation_ms << ',' << r.extraction_ms
+        << r.keypoints_rejected << ',' << int(r.new_keyframe) << ',' << int(r.keyframe_deferred) << ','
+        << r.segmentation_ms << ',' << r.extraction_ms
         << ',' << r.tracking_ms << ',' << r.mapping_ms << ',' << r.total_ms << ",\"" << reason << "\"\n";
   }
 }
@@ -287,9 +288,11 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
              ate ? std::optional<Sim3d>(ate->T_gt_est) : std::optional<Sim3d>());
 
   std::size_t tracked = 0;
+  std::size_t deferred = 0;
   std::vector<double> tracking_ms;
   for (const FrameStats& s : stats) {
     tracked += s.result.state == TrackingState::Ok;
+    deferred += s.result.keyframe_deferred;
     tracking_ms.push_back(s.result.tracking_ms);
   }
   double mean_ms = 0.0;
@@ -308,6 +311,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << "  \"tracked_frames\": " << tracked << ",\n"
        << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"
        << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
+       << "  \"keyframes_deferred\": " << deferred << ",\n"
        << "  \"map_points\": " << slam.map().point_count() << ",\n"
        << "  \"loops_closed\": [";
   const std::vector<LoopClosure>& loops = slam.loop_closer().closures();

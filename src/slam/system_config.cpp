@@ -46,6 +46,7 @@ void SystemConfig::validate() const {
           t.urgent_keyframe_ratio, "in [0, 1]");
   require(t.falling_keyframe_ratio >= 0 && t.falling_keyframe_ratio <= 1, "tracker.falling_keyframe_ratio",
           t.falling_keyframe_ratio, "in [0, 1]");
+  require(t.scarce_keyframe_tracked >= 0, "tracker.scarce_keyframe_tracked", t.scarce_keyframe_tracked, ">= 0");
   require(t.reset_when_lost_below_keyframes >= 0, "tracker.reset_when_lost_below_keyframes",
           t.reset_when_lost_below_keyframes, ">= 0");
 

@@ -501,14 +501,15 @@ Tracker::KeyframeNeed Tracker::need_keyframe(const Frame& frame, bool mapper_idl
     }
   }
   const int tracked = frame.matched_inliers();
-  const bool falling = tracked < options.falling_keyframe_ratio * most_tracked_since_keyframe_;
-  const bool urgent = falling || tracked < options.urgent_keyframe_ratio * reference_points;
+  const bool running_out = tracked < options.falling_keyframe_ratio * most_tracked_since_keyframe_ ||
+                           tracked < options.scarce_keyframe_tracked;
+  const bool urgent = running_out || tracked < options.urgent_keyframe_ratio * reference_points;
   const auto spacing = std::uint64_t(std::max(0, options.min_frames_between_keyframes));
   if (!urgent && frame.index < last_keyframe_frame_ + spacing) {
     return KeyframeNeed::None;
   }
   const bool timeout = frame.index >= last_keyframe_frame_ + std::uint64_t(max_frames);
-  const bool weak = (falling || tracked < options.keyframe_tracked_ratio * reference_points) &&
+  const bool weak = (running_out || tracked < options.keyframe_tracked_ratio * reference_points) &&
                     tracked > options.min_keyframe_tracked;
   if (!weak) return KeyframeNeed::None;
   return timeout || mapper_idle ? KeyframeNeed::Now : KeyframeNeed::WhenMapperFree;

@@ -16,7 +16,7 @@ for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajecto
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
 done
 header=$(head -1 "$work/run/frames.csv")
-[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason" ] ||
+[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason" ] ||
   fail "frames.csv header: $header"
 rows=$(($(wc -l < "$work/run/frames.csv") - 1))
 [ "$rows" -eq 60 ] || fail "frames.csv has $rows rows for 60 frames"
@@ -27,6 +27,10 @@ keyframes=$(awk -F, 'NR > 1 { n += $6 } END { print n }' "$work/run/frames.csv")
 grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no keyframe count"
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
+# Inline, the mapper is idle at every frame, so no keyframe waits for it.
+deferred=$(awk -F, 'NR > 1 { n += $7 } END { print n }' "$work/run/frames.csv")
+[ "$deferred" -eq 0 ] || fail "a deterministic run's frames.csv marks $deferred deferred keyframes"
+grep -q '"keyframes_deferred": 0,' "$work/run/report.json" || fail "report.json does not count 0 deferred keyframes"
 grep -q '"orb_features": 1000,' "$work/run/report.json" || fail "report.json does not give the camera.yaml's 1000 features"
 grep -q '"mask_dilation": 0,' "$work/run/report.json" || fail "report.json does not give the default mask dilation, 0"
 # A settings file without ORBextractor.nFeatures leaves the program's preset (driving: 2000) in force.

@@ -192,6 +192,8 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("tracker.keyframe_tracked_ratio"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.falling_keyframe_ratio = 1.5; }),
              Contains("tracker.falling_keyframe_ratio must be in [0, 1], got 1.5"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.scarce_keyframe_tracked = -1; }),
+             Contains("tracker.scarce_keyframe_tracked must be >= 0, got -1"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));
@@ -203,6 +205,42 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("cannot open the vocabulary file") && Contains("/nonexistent/orb_vocabulary.bin"));
   CHECK(message_for([](SystemConfig&) {}) == "no error");
   CHECK(message_for([](SystemConfig& c) { c = driving_config(); }) == "no error");
+}
+
+TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a keyframe inside the spacing", "[system]") {
+  const World world = make_world("endoscope", small_world(60, false));
+  // The frames after initialisation that made a keyframe, with a ten-frame spacing and the relative urgent
+  // rule off, so that only the scarce rule can shorten the spacing.
+  const auto keyframe_frames = [&](int scarce) {
+    SystemConfig config = deterministic_config(world);
+    config.tracker.min_frames_between_keyframes = 10;
+    config.tracker.urgent_keyframe_ratio = 0.0;
+    config.tracker.scarce_keyframe_tracked = scarce;
+    System<NoSegmenter, NoRejector, CeresBackend> slam(world.camera(), config);
+    SyntheticSequence sequence(world);
+    std::vector<int> made;
+    int tracked = 0;
+    int tracked_with_enough = 0;
+    for (int index = 0; auto frame = sequence.next(); ++index) {
+      const TrackResult result = slam.track(*frame);
+      if (result.state != TrackingState::Ok) continue;
+      // The first tracked frame is the initialisation's second keyframe.
+      if (tracked++ == 0) continue;
+      tracked_with_enough += result.tracked_points > config.tracker.min_keyframe_tracked;
+      if (result.new_keyframe) made.push_back(index);
+    }
+    CHECK(tracked >= 50);
+    return std::pair{made, tracked_with_enough};
+  };
+  const auto [spaced, spaced_tracked] = keyframe_frames(0);
+  INFO("keyframes at frames " << Catch::Detail::stringify(spaced));
+  REQUIRE(spaced.size() >= 2);
+  for (std::size_t i = 1; i < spaced.size(); ++i) CHECK(spaced[i] - spaced[i - 1] >= 10);
+  // Every frame tracks fewer than a million points, so each one that tracks more than min_keyframe_tracked
+  // makes a keyframe, spacing or not.
+  const auto [every, every_tracked] = keyframe_frames(1'000'000);
+  CHECK(every.size() == std::size_t(every_tracked));
+  CHECK(every.size() > 4 * spaced.size());
 }
 
 TEST_CASE("Blank and fully masked frames report a state instead of throwing, and tracking recovers", "[system]") {
@@ -295,8 +333,8 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
     const RenderedFrame frame = world.render(i);
     shots.push_back({frame.image, frame.mask, frame.T_world_camera});
   }
-  const auto drive = [&](bool loop_closing, bool deterministic = true) {
-    SystemConfig config = deterministic_config(world, 1000);
+  const auto drive = [&](bool loop_closing, bool deterministic = true, const SystemConfig& preset = {}) {
+    SystemConfig config = deterministic_config(world, 1000, preset);
     config.loop.enabled = loop_closing;
     config.deterministic = deterministic;
     System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
@@ -333,26 +371,35 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(closed.loops[0].sim3_inliers >= 20);
   CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.000898 without, 0.000499 with (44 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes (keyframe 76 with 0) with 35 of 36 matches Sim3 inliers.
+  // Measured: 0.000946 without, 0.000607 with (36 % lower) over a lap of 0.466; the loop is found at the
+  // second lap's first keyframes (keyframe 89 with 1, 27 Sim3 inliers).
   CHECK(closed_rmse < 0.75 * open_rmse);
   // Frames are stored as offsets from their reference keyframes, so they must take the loop's scale
   // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
-  // 0.000499, keyframes 0.000491; 0.000545 (1.11x) before frames followed the scale.
+  // 0.000607, keyframes 0.000615; 1.11x before frames followed the scale.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
+
+  // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,
+  // and before the keyframe for a frame under 75 points (TrackerOptions::scarce_keyframe_tracked) no rule
+  // fired in the three frames after the keyframe at frame 206 (60, 51, 44 points): it lost frames 210-289
+  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000475.
+  const RunSummary preset = drive(true, true, endoscope_config());
+  INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
+                              << " frames tracked, ATE " << ate_rmse(preset));
+  CHECK(preset.tracked_after_init == preset.frames_after_init);
+  CHECK(preset.loops.size() == 1);
+  CHECK(ate_rmse(preset) < 0.01 * closed.path_length);
 
   // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
   // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat, and
-  // threaded tracking depends on how much CPU the mapper gets: the stretch from frame 190 to 215 is marginal
-  // (31 to 60 points tracked even inline; endoscope_config() loses it there inline), and a starved mapper
-  // makes its keyframes late. Alone on 2 cores, 5 of 5 Release runs tracked every frame (before the local BA
-  // gave way to frames needing a keyframe). With two busy loops beside it, an ASan build lost the stretch
-  // (first at frame 146-212) in 3 of 3 runs, and in 2 of 5 once the local BA gave way; a Release build with a
-  // compile on the other core lost it in 2 of 5. CI, running the ASan build two tests at a time, failed on
-  // such a run. Every lost run relocalised by frame 290, when the camera came back over the first keyframes.
-  // So this checks what holds however the threads are scheduled: the second lap is tracked, every merged loop
-  // had its global BA, and the ATE of the tracked frames is under 1 % of the lap, the static world's bound
-  // (0.000697-0.00176 in the runs that lost the stretch).
+  // threaded tracking depends on how much CPU the mapper gets. Where the stretch from frame 190 to 215 tracks
+  // few points, a starved mapper made its keyframes late, and with two busy loops beside it an ASan build lost
+  // the stretch in 3 of 4 runs and a Release build in 4 of 9; CI, running the ASan build two tests at a time,
+  // failed on such a run (253 of 339 tracked). With the 75-point keyframe rule the same trials tracked every
+  // frame and closed the loop, 4 of 4 and 9 of 9 (ATE 0.000474-0.000755). A lost run relocalises once the
+  // camera comes back over the first keyframes, so this checks what holds however the threads are scheduled:
+  // the second lap is tracked, every merged loop had its global BA, and the ATE of the tracked frames is under
+  // 1 % of the lap, the static world's bound.
   const RunSummary threaded = drive(true, false);
   const double threaded_rmse = ate_rmse(threaded);
   INFO("threaded ATE " << threaded_rmse << " with " << threaded.loops.size() << " loops, "

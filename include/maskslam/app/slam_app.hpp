@@ -13,8 +13,8 @@
 ///
 /// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
 /// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json, frames.csv (one row per frame:
-/// state, tracked points, timings, why it was not tracked) and trajectory.png (top
-/// view against ground truth when the dataset has it).
+/// state, tracked points, whether it made a keyframe or waited for a busy mapper to make one, timings, why it
+/// was not tracked) and trajectory.png (top view against ground truth when the dataset has it).
 
 #include <string>
 

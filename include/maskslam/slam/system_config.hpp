@@ -49,6 +49,14 @@ struct TrackerOptions {
   /// one keyframe and 47 at the next, against 56 reference points. 0, the default, turns the rule off:
   /// driving_config() sets 0.5, and on test_slam's endoscope circuit 0.5 cost the loop closure.
   double falling_keyframe_ratio = 0.0;
+  /// A frame that tracks fewer than this many points gets a keyframe whatever its reference keyframe holds
+  /// and however recent the last keyframe is (0 turns the rule off; ORB-SLAM3 has it, at 75, for inertial
+  /// monocular). The other rules compare with the reference keyframe, and right after a keyframe its points
+  /// seen three times are few. Where a mask leaves a thin static area that lets a frame fall under
+  /// min_local_map_inliers with no rule firing: with endoscope_config(), test_slam's endoscope circuit
+  /// tracked 60, 51 and 44 points in the three frames after a keyframe and lost track at the fourth; with
+  /// the defaults, a starved threaded mapper lost the same stretch.
+  int scarce_keyframe_tracked = 75;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
 };
