@@ -237,7 +237,8 @@ TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a key
   REQUIRE(spaced.size() >= 2);
   for (std::size_t i = 1; i < spaced.size(); ++i) CHECK(spaced[i] - spaced[i - 1] >= 10);
   // Every frame tracks fewer than a million points, so each one that tracks more than min_keyframe_tracked
-  // makes a keyframe, spacing or not.
+  // makes a keyframe, spacing or not. (No keyframe is made soon after a relocalisation, but the static world
+  // never loses track; a frame whose reference keyframe was culled makes one whatever it tracks.)
   const auto [every, every_tracked] = keyframe_frames(1'000'000);
   CHECK(every.size() == std::size_t(every_tracked));
   CHECK(every.size() > 4 * spaced.size());
