@@ -367,23 +367,26 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
                                    << "), one lap " << closed.path_length);
   CHECK(open.loops.empty());
   REQUIRE(closed.loops.size() == 1);
+  INFO("loop: keyframe " << closed.loops[0].current << " with " << closed.loops[0].loop << ", "
+                         << closed.loops[0].sim3_inliers << " Sim3 inliers, scale "
+                         << closed.loops[0].S_current_loop.scale());
   // The old place is the start: a keyframe of the first lap's first 40 frames (about 4 frames a keyframe).
   CHECK(closed.loops[0].loop <= 10);
   CHECK(closed.loops[0].sim3_inliers >= 20);
   CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.000946 without, 0.000607 with (36 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes (keyframe 89 with 1, 27 Sim3 inliers).
+  // Measured: 0.00166 without, 0.000555 with (67 % lower) over a lap of 0.466; the loop is found at the
+  // second lap's first keyframes (keyframe 75 with 0, 37 Sim3 inliers, a scale drift of 0.885 corrected).
   CHECK(closed_rmse < 0.75 * open_rmse);
   // Frames are stored as offsets from their reference keyframes, so they must take the loop's scale
   // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
-  // 0.000607, keyframes 0.000615; 1.11x before frames followed the scale.
+  // 0.000555, keyframes 0.000545; 1.11x before frames followed the scale.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
 
   // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,
-  // and before the keyframe for a frame under 75 points (TrackerOptions::scarce_keyframe_tracked) no rule
+  // and before the keyframe for a frame under 50 points (TrackerOptions::scarce_keyframe_tracked) no rule
   // fired in the three frames after the keyframe at frame 206 (60, 51, 44 points): it lost frames 210-289
-  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000475.
+  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000555.
   const RunSummary preset = drive(true, true, endoscope_config());
   INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
                               << " frames tracked, ATE " << ate_rmse(preset));
@@ -396,8 +399,9 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   // threaded tracking depends on how much CPU the mapper gets. Where the stretch from frame 190 to 215 tracks
   // few points, a starved mapper made its keyframes late, and with two busy loops beside it an ASan build lost
   // the stretch in 3 of 4 runs and a Release build in 4 of 9; CI, running the ASan build two tests at a time,
-  // failed on such a run (253 of 339 tracked). With the 75-point keyframe rule the same trials tracked every
-  // frame and closed the loop, 4 of 4 and 9 of 9 (ATE 0.000474-0.000755). A lost run relocalises once the
+  // failed on such a run (253 of 339 tracked). With the 50-point keyframe rule such trials tracked every
+  // frame, ASan 4 of 4 and Release 6 of 6 (ATE 0.000451-0.000738, each Release run closing the loop), where
+  // Release runs without the rule, interleaved with them, lost the stretch in 2 of 6. A lost run relocalises once the
   // camera comes back over the first keyframes, so this checks what holds however the threads are scheduled:
   // the second lap is tracked, every merged loop had its global BA, and the ATE of the tracked frames is under
   // 1 % of the lap, the static world's bound.
