@@ -56,7 +56,7 @@ struct TrackerOptions {
   /// min_local_map_inliers with no rule firing: with endoscope_config(), test_slam's endoscope circuit
   /// tracked 60, 51 and 44 points in the three frames after a keyframe and lost track at the fourth; with
   /// the defaults, a starved threaded mapper lost the same stretch. 50 rather than ORB-SLAM3's 75: at 75 the
-  /// rule also kept a wrong map fed (a segmenter masking far more than the movers tracked 99 % at Sim3 scale
+  /// rule also kept a wrong map fed (a segmenter masking far more than the movers tracked 99.2 % at Sim3 scale
   /// 22 where it used to lose track), and it moved loop-closing results that needed no help (docs/slam.md).
   int scarce_keyframe_tracked = 50;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
