@@ -91,12 +91,11 @@ bool LoopCloser::process(KeyFrameId keyframe) {
   std::unique_lock lock(map_.mutex());
   if (!map_.has_keyframe(keyframe)) return false;
   std::optional<Candidate> accepted;
-  for (KeyFrameId loop : detect(keyframe)) {
+  const std::vector<KeyFrameId> candidates = detect(keyframe);
+  const std::size_t verified = std::min(candidates.size(), std::size_t(options_.max_candidates));
+  for (std::size_t k = 0; k < verified && !accepted; ++k) {
     Candidate candidate;
-    if (verify(keyframe, loop, candidate)) {
-      accepted = std::move(candidate);
-      break;
-    }
+    if (verify(keyframe, candidates[k], candidate)) accepted = std::move(candidate);
   }
   if (!accepted) return false;
   if (global_) {

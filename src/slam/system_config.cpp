@@ -63,6 +63,7 @@ void SystemConfig::validate() const {
           m.max_parallax_cosine, "in (0, 1]");
   const LoopClosingOptions& l = loop;
   require(l.consistency >= 0, "loop.consistency", l.consistency, ">= 0");
+  require(l.max_candidates >= 1, "loop.max_candidates", l.max_candidates, ">= 1");
   require(l.min_keyframes >= 0, "loop.min_keyframes", l.min_keyframes, ">= 0");
   // The similarity's RANSAC draws three matches.
   require(l.min_matches >= 3, "loop.min_matches", l.min_matches, ">= 3");

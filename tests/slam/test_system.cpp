@@ -197,6 +197,8 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.max_candidates = 0; }),
+             Contains("loop.max_candidates must be >= 1, got 0"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.max_correction_ratio = std::nan(""); }),
              Contains("loop.max_correction_ratio"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.fps = std::numeric_limits<double>::infinity(); }),

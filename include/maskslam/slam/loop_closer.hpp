@@ -88,6 +88,7 @@ class LoopCloser {
     std::vector<std::pair<int, MapPointId>> matches;
   };
 
+  /// Keyframes of old places consistent over the last keyframes, best group score first.
   std::vector<KeyFrameId> detect(KeyFrameId current);
   bool verify(KeyFrameId current, KeyFrameId loop, Candidate& candidate) const;
   LoopClosure correct(KeyFrameId current, const Candidate& candidate);

@@ -91,6 +91,11 @@ struct LoopClosingOptions {
   /// Consecutive keyframes whose candidate groups must overlap before a candidate is tested (ORB-SLAM: 3):
   /// one keyframe that happens to look like an old place is not a loop.
   int consistency = 3;
+  /// Consistent candidates verified per keyframe, best group score first (ORB-SLAM3 verifies its three best).
+  /// Where texture repeats, every keyframe has many consistent candidates, and verifying them all (matching
+  /// and a RANSAC similarity each) grew with the map: 18-24 per keyframe after the 250th keyframe of the
+  /// 3,000-frame endoscope run (docs/performance.md).
+  int max_candidates = 3;
   /// Keyframes the map must hold, and keyframes since the last closed loop, before loops are looked for.
   int min_keyframes = 10;
   /// Descriptor matches between the two keyframes' map points needed to try a similarity, and inliers of it.
