@@ -11,6 +11,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -412,6 +413,8 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
     std::cerr << defaults.program << ": " << e.what() << "\n";
     return 1;
   }
+  // One thread in all, reading included: OpenCV's pool would otherwise start with the first image read.
+  if (arguments.deterministic) cv::setNumThreads(1);
   try {
     AnySequence sequence = open_dataset(arguments.dataset);
     std::optional<SequenceFrame> first = sequence.next();

@@ -15,6 +15,7 @@
 #include "maskslam/backend/reprojection_error.hpp"
 #include "maskslam/error.hpp"
 #include "solver_summary.hpp"
+#include "sparse_cholesky.hpp"
 
 namespace maskslam {
 namespace {
@@ -225,11 +226,10 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
   solver_options.minimizer_progress_to_stdout = false;
   StopWhenRequested stop_when_requested(stop);
   if (stop.stop_possible()) solver_options.callbacks.push_back(&stop_when_requested);
+  const bool sparse = detail::choose_sparse_cholesky(solver_options, options.threads);
   if (moving_points && moving_poses > 0) {
-    solver_options.linear_solver_type = moving_poses <= kDenseSchurMaxKeyframes ||
-                                                !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
-                                            ? ceres::DENSE_SCHUR
-                                            : ceres::SPARSE_SCHUR;
+    solver_options.linear_solver_type =
+        moving_poses <= kDenseSchurMaxKeyframes || !sparse ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
     solver_options.linear_solver_ordering = ordering;
   } else if (moving_points) {
     // Points alone decouple into independent 3x3 systems; the block-sparse Cholesky exploits that.

@@ -9,6 +9,7 @@
 
 #include "maskslam/backend/ceres_backend.hpp"
 #include "solver_summary.hpp"
+#include "sparse_cholesky.hpp"
 
 namespace maskslam {
 namespace {
@@ -102,7 +103,7 @@ PoseGraphSummary CeresBackend::optimize_pose_graph(PoseGraphProblem& graph) cons
   options.max_num_iterations = options_.pose_graph_iterations;
   options.num_threads = std::max(1, options_.threads);
   options.logging_type = ceres::SILENT;
-  options.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+  options.linear_solver_type = detail::choose_sparse_cholesky(options, options_.threads)
                                    ? ceres::SPARSE_NORMAL_CHOLESKY
                                    : ceres::DENSE_NORMAL_CHOLESKY;
   ceres::Solver::Summary solved;

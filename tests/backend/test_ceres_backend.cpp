@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <stop_token>
+#include <vector>
 
+#include "../support/process_threads.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/backend/synthetic_bundle.hpp"
@@ -14,6 +16,7 @@
 using maskslam::BundleProblem;
 using maskslam::CeresBackend;
 using maskslam::SE3d;
+using maskslam::Sim3d;
 using maskslam::SyntheticBundle;
 using maskslam::SyntheticBundleOptions;
 
@@ -43,6 +46,29 @@ double median_point_error(const BundleProblem& problem, const SyntheticBundle& s
   }
   std::nth_element(errors.begin(), errors.begin() + static_cast<std::ptrdiff_t>(errors.size() / 2), errors.end());
   return errors[errors.size() / 2];
+}
+
+// The solved points against the truth after the Sim3 alignment that takes out a global BA's free gauge (the
+// monocular scale included): the alignment's scale and the largest point error.
+struct AlignedPointError {
+  double scale = 0.0;
+  double max_error = 0.0;
+};
+
+AlignedPointError sim3_aligned_point_error(const BundleProblem& problem, const SyntheticBundle& scene) {
+  const auto n = static_cast<Eigen::Index>(problem.points.size());
+  Eigen::Matrix3Xd estimated(3, n), truth(3, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    estimated.col(j) = problem.points[std::size_t(j)].p_world;
+    truth.col(j) = scene.p_world_truth[std::size_t(j)];
+  }
+  const auto T_truth_estimate = maskslam::umeyama_alignment(estimated, truth, maskslam::AlignmentModel::kSim3);
+  AlignedPointError result{T_truth_estimate.scale(), 0.0};
+  for (Eigen::Index j = 0; j < n; ++j) {
+    result.max_error =
+        std::max(result.max_error, (T_truth_estimate * Eigen::Vector3d(estimated.col(j)) - truth.col(j)).norm());
+  }
+  return result;
 }
 
 // Local BA as the mapper runs it: keyframes 0 and 1 lie outside the window and are fixed, which pins the
@@ -115,18 +141,64 @@ TEST_CASE("global BA with one fixed keyframe recovers the scene up to scale", "[
   CHECK(summary.final_cost < 1e-10);
   CHECK(summary.inliers == scene.problem.observations.size());
   CHECK((scene.problem.keyframes[0].T_camera_world.matrix() - scene.T_camera_world_truth[0].matrix()).norm() == 0.0);
+  const AlignedPointError aligned = sim3_aligned_point_error(scene.problem, scene);
+  CHECK(std::abs(aligned.scale - 1.0) < 0.2);
+  CHECK(aligned.max_error < 1e-6);
+}
 
-  const auto n = static_cast<Eigen::Index>(scene.problem.points.size());
-  Eigen::Matrix3Xd estimated(3, n), truth(3, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    estimated.col(j) = scene.problem.points[std::size_t(j)].p_world;
-    truth.col(j) = scene.p_world_truth[std::size_t(j)];
+// SuiteSparse's CHOLMOD opens an OpenMP team of four inside a supernodal factorisation whatever Ceres'
+// num_threads says; a one-thread backend, and a deterministic System with it, must not start those threads.
+TEST_CASE("A one-thread CeresBackend solves its sparse problems on the calling thread", "[backend][ceres][threads]") {
+  const auto threads = [] { return maskslam::test_support::process_threads().value_or(0); };
+  const std::size_t before = threads();
+  if (before == 0) WARN("no /proc/self/task here: the thread count is not checked");
+  const CeresBackend backend;
+  REQUIRE(backend.options().threads == 1);
+
+  // A global BA of more keyframes than a dense reduced camera system is used for (50), so the sparse Schur
+  // solver factorises it; noise-free, from a perturbed start.
+  SyntheticBundleOptions options;
+  options.keyframes = 60;
+  options.points = 400;
+  options.baseline = 6.0;
+  SyntheticBundle scene = maskslam::make_synthetic_bundle(options);
+  maskslam::perturb_bundle(scene.problem, 0.005, 0.02, 0.05, 7);
+  scene.problem.keyframes[0].T_camera_world = scene.T_camera_world_truth[0];
+  const auto summary = backend.optimize_global(scene.problem);
+  REQUIRE(summary.usable);
+  CHECK(summary.final_cost < 1e-10);
+  CHECK(sim3_aligned_point_error(scene.problem, scene).max_error < 1e-6);
+  CHECK(threads() == before);
+
+  // Sixty similarities on a circle, each tied to its next eight (a covisibility graph's band), from a
+  // perturbed start: the sparse normal equations have 420 columns.
+  constexpr int kNodes = 60;
+  constexpr int kNeighbours = 8;
+  std::vector<Sim3d> truth;
+  for (int i = 0; i < kNodes; ++i) {
+    const double angle = 2.0 * M_PI * i / kNodes;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    truth.push_back(Sim3d(R, Eigen::Vector3d(5.0 * std::sin(angle), 0.0, -5.0 * std::cos(angle)), 1.0).inverse());
   }
-  const auto T_truth_estimate = maskslam::umeyama_alignment(estimated, truth, maskslam::AlignmentModel::kSim3);
-  CHECK(std::abs(T_truth_estimate.scale() - 1.0) < 0.2);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    CHECK((T_truth_estimate * Eigen::Vector3d(estimated.col(j)) - truth.col(j)).norm() < 1e-6);
+  Eigen::Matrix<double, 7, 1> nudge;
+  nudge << 0.02, -0.01, 0.03, 0.01, -0.02, 0.01, 0.02;
+  maskslam::PoseGraphProblem graph;
+  for (int i = 0; i < kNodes; ++i) {
+    graph.nodes.push_back({i == 0 ? truth[0] : Sim3d::exp(nudge) * truth[std::size_t(i)], i == 0});
   }
+  for (int i = 0; i < kNodes; ++i) {
+    for (int step = 1; step <= kNeighbours; ++step) {
+      const auto a = std::size_t(i);
+      const auto b = std::size_t((i + step) % kNodes);
+      graph.edges.push_back({a, b, truth[a] * truth[b].inverse(), 1.0});
+    }
+  }
+  REQUIRE(backend.optimize_pose_graph(graph).usable);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    INFO("node " << i);
+    CHECK((graph.nodes[i].S_camera_world.inverse() * truth[i]).log().norm() < 1e-7);
+  }
+  CHECK(threads() == before);
 }
 
 TEST_CASE("local BA with noise and outliers lands close to the truth and flags the outliers", "[backend][ceres]") {

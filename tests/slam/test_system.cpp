@@ -4,6 +4,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "../support/process_threads.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
@@ -360,6 +361,12 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
     }
     return summary;
   };
+  // A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse
+  // solves that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as
+  // the SLAM programs' --deterministic holds it.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const std::size_t threads_before = maskslam::test_support::process_threads().value_or(0);
   const RunSummary open = drive(false);
   const RunSummary closed = drive(true);
   const double open_rmse = ate_rmse(open);
@@ -395,6 +402,8 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(preset.tracked_after_init == preset.frames_after_init);
   CHECK(preset.loops.size() == 1);
   CHECK(ate_rmse(preset) < 0.01 * closed.path_length);
+  CHECK(maskslam::test_support::process_threads().value_or(0) == threads_before);
+  cv::setNumThreads(opencv_threads);
 
   // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
   // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat, and

@@ -36,6 +36,9 @@ struct CeresBackendOptions {
   int pose_rounds = 4;
   int pose_robust_rounds = 2;  ///< the first rounds that use the Huber loss
   int pose_iterations = 10;    ///< per round
+  /// Threads of each solve. One keeps every solve on the calling thread: sparse problems (more than 50
+  /// moving keyframes, pose graphs) then factorise with Eigen's sparse Cholesky, because SuiteSparse's starts
+  /// OpenMP threads of its own.
   int threads = 1;
 };
 

@@ -126,7 +126,10 @@ struct SystemConfig {
   /// pyramid and FAST detection run beside segmentation and only the mask-dependent rest waits for the mask.
   bool extract_with_mask = true;
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
-  /// in order. The default runs the mapper on its own thread and segmentation beside extraction.
+  /// in order, on the caller's thread (with CeresBackend at its default one thread). OpenCV's worker pool is
+  /// the process's: cv::setNumThreads(1) keeps OpenCV's functions on that thread too, as the SLAM programs'
+  /// --deterministic does; the results do not depend on it. The default runs the mapper on its own thread
+  /// and segmentation beside extraction.
   bool deterministic = false;
   /// Outside deterministic mode: a frame that makes a keyframe returns once the mapper has triangulated
   /// that keyframe's new points; its local bundle adjustment still runs beside the frames that follow. Off,
