@@ -140,10 +140,15 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
 }
 
-TEST_CASE("A deterministic run is bit-for-bit repeatable", "[system]") {
+TEST_CASE("A deterministic run is bit-for-bit repeatable, whatever OpenCV's thread count", "[system]") {
+  // OpenCV's worker pool is the process's setting, which SystemConfig::deterministic leaves to the caller.
   const WorldOptions options = small_world(40, true);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
   const RunSummary a = run<MaskRejector>("endoscope", options);
+  cv::setNumThreads(2);
   const RunSummary b = run<MaskRejector>("endoscope", options);
+  cv::setNumThreads(threads);
   REQUIRE(a.trajectory.size() == b.trajectory.size());
   REQUIRE(!a.trajectory.empty());
   for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
