@@ -168,7 +168,7 @@ TEST_CASE("A one-thread CeresBackend solves its sparse problems on the calling t
   REQUIRE(summary.usable);
   CHECK(summary.final_cost < 1e-10);
   CHECK(sim3_aligned_point_error(scene.problem, scene).max_error < 1e-6);
-  CHECK(threads() == before);
+  CHECK(threads() <= before);
 
   // Sixty similarities on a circle, each tied to its next eight (a covisibility graph's band), from a
   // perturbed start: the sparse normal equations have 420 columns.
@@ -198,7 +198,7 @@ TEST_CASE("A one-thread CeresBackend solves its sparse problems on the calling t
     INFO("node " << i);
     CHECK((graph.nodes[i].S_camera_world.inverse() * truth[i]).log().norm() < 1e-7);
   }
-  CHECK(threads() == before);
+  CHECK(threads() <= before);
 }
 
 TEST_CASE("local BA with noise and outliers lands close to the truth and flags the outliers", "[backend][ceres]") {

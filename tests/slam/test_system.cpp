@@ -407,7 +407,8 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(preset.tracked_after_init == preset.frames_after_init);
   CHECK(preset.loops.size() == 1);
   CHECK(ate_rmse(preset) < 0.01 * closed.path_length);
-  CHECK(maskslam::test_support::process_threads().value_or(0) == threads_before);
+  // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
+  CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
   cv::setNumThreads(opencv_threads);
 
   // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
