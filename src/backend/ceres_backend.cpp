@@ -226,13 +226,14 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
   solver_options.minimizer_progress_to_stdout = false;
   StopWhenRequested stop_when_requested(stop);
   if (stop.stop_possible()) solver_options.callbacks.push_back(&stop_when_requested);
-  const bool sparse = detail::choose_sparse_cholesky(solver_options, options.threads);
   if (moving_points && moving_poses > 0) {
-    solver_options.linear_solver_type =
-        moving_poses <= kDenseSchurMaxKeyframes || !sparse ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+    const bool sparse = moving_poses > kDenseSchurMaxKeyframes &&
+                        detail::choose_sparse_cholesky(solver_options, options.threads);
+    solver_options.linear_solver_type = sparse ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
     solver_options.linear_solver_ordering = ordering;
   } else if (moving_points) {
     // Points alone decouple into independent 3x3 systems; the block-sparse Cholesky exploits that.
+    detail::choose_sparse_cholesky(solver_options, options.threads);
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   } else {
     // Poses alone (motion-only BA): a few 6-dof blocks over hundreds of residuals, where forming the small
