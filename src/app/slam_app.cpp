@@ -147,7 +147,7 @@ void write_frame_log(const std::filesystem::path& path, const std::vector<FrameS
   std::ofstream out(path);
   if (!out) throw InputError("cannot write", path.string());
   out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,"
-         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason\n";
+         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,reason\n";
   out << std::setprecision(9);
   for (const FrameStats& s : stats) {
     const TrackResult& r = s.result;
@@ -156,7 +156,8 @@ void write_frame_log(const std::filesystem::path& path, const std::vector<FrameS
     out << s.timestamp << ',' << to_string(r.state) << ',' << r.tracked_points << ',' << r.keypoints_extracted << ','
         << r.keypoints_rejected << ',' << int(r.new_keyframe) << ',' << int(r.keyframe_deferred) << ','
         << r.segmentation_ms << ',' << r.extraction_ms
-        << ',' << r.tracking_ms << ',' << r.mapping_ms << ',' << r.total_ms << ",\"" << reason << "\"\n";
+        << ',' << r.tracking_ms << ',' << r.mapping_ms << ',' << r.total_ms << ',' << r.local_keyframes << ','
+        << r.local_points_in_view << ",\"" << reason << "\"\n";
   }
 }
 

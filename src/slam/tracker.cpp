@@ -75,7 +75,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   if (tracked) {
     const float radius = relocalized ? config_.tracker.relocalised_local_map_radius : config_.tracker.local_map_radius;
     const int needed = relocalized ? config_.tracker.min_relocalised_inliers : config_.tracker.min_local_map_inliers;
-    tracked = track_local_map(frame, radius, needed);
+    tracked = track_local_map(frame, radius, needed, result);
     if (!tracked) result.reason = "too few inliers against the local map";
   }
   if (frame.size() == 0) result.reason = "no keypoints left after rejection";
@@ -347,7 +347,7 @@ bool Tracker::track_reference_keyframe(Frame& frame) {
   return inliers >= config_.tracker.min_pose_inliers;
 }
 
-bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers) {
+bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers, TrackResult& result) {
   // Local keyframes: those sharing points with the frame, then their best neighbours.
   std::map<KeyFrameId, int> shared;
   for (std::size_t i = 0; i < frame.size(); ++i) {
@@ -373,6 +373,7 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
       if (in_local.insert(neighbour).second) local.push_back(neighbour);
     }
   }
+  result.local_keyframes = int(local.size());
 
   // Sorted vectors rather than std::set: 80 local keyframes hold tens of thousands of point references, and
   // the ascending order keeps the search order (and so the result) of the set.
@@ -403,6 +404,7 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
     projected.push_back(*search);
     points.push_back(point);
   }
+  result.local_points_in_view = int(projected.size());
   if (!projected.empty()) {
     MatcherOptions options;
     options.max_distance = kGuidedDistance;

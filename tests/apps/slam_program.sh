@@ -16,13 +16,16 @@ for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajecto
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
 done
 header=$(head -1 "$work/run/frames.csv")
-[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,reason" ] ||
+[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,reason" ] ||
   fail "frames.csv header: $header"
 rows=$(($(wc -l < "$work/run/frames.csv") - 1))
 [ "$rows" -eq 60 ] || fail "frames.csv has $rows rows for 60 frames"
 grep -q '"frames": 60,' "$work/run/report.json" || fail "report.json does not count 60 frames"
 tracked=$(grep -c '^[^,]*,ok,' "$work/run/frames.csv" || true)
 [ "$tracked" -ge 50 ] || fail "only $tracked of 60 frames tracked"
+# Every tracked frame but the one that completes initialisation was tracked against a local map.
+with_local_map=$(awk -F, 'NR > 1 && $2 == "ok" && $13 >= 1 && $13 <= 80 { n++ } END { print n + 0 }' "$work/run/frames.csv")
+[ "$with_local_map" -eq $((tracked - 1)) ] || fail "$with_local_map of $tracked tracked frames name a local map"
 keyframes=$(awk -F, 'NR > 1 { n += $6 } END { print n }' "$work/run/frames.csv")
 grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no keyframe count"
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"

@@ -252,6 +252,40 @@ TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a key
   CHECK(every.size() > 4 * spaced.size());
 }
 
+TEST_CASE("TrackResult reports the local map a frame was tracked against", "[system]") {
+  const World world = make_world("endoscope", small_world(60, false));
+  System<NoSegmenter, NoRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
+  SyntheticSequence sequence(world);
+  std::vector<TrackResult> results;
+  std::vector<std::size_t> keyframes_before, points_before;
+  while (auto frame = sequence.next()) {
+    keyframes_before.push_back(slam.map().keyframe_count());
+    points_before.push_back(slam.map().point_count());
+    results.push_back(slam.track(*frame));
+  }
+  const auto first = std::find_if(results.begin(), results.end(),
+                                  [](const TrackResult& r) { return r.state == TrackingState::Ok; });
+  REQUIRE(first != results.end());
+  // The frame that completes initialisation is tracked by the two-view reconstruction, not against a local map.
+  CHECK(first->local_keyframes == 0);
+  const std::size_t next = std::size_t(first - results.begin()) + 1;
+  REQUIRE(next < results.size());
+  REQUIRE(results[next].state == TrackingState::Ok);
+  // The next frame sees a map of the two initial keyframes, both observing every point: both are local.
+  REQUIRE(keyframes_before[next] == 2);
+  CHECK(results[next].local_keyframes == 2);
+  int searched = 0;
+  for (std::size_t i = next; i < results.size(); ++i) {
+    if (results[i].state != TrackingState::Ok) continue;
+    INFO("frame " << i);
+    CHECK(results[i].local_keyframes >= 1);
+    CHECK(std::size_t(results[i].local_keyframes) <= std::min<std::size_t>(80, keyframes_before[i]));
+    CHECK(std::size_t(results[i].local_points_in_view) <= points_before[i]);
+    searched += results[i].local_points_in_view > 0;
+  }
+  CHECK(searched >= 40);
+}
+
 TEST_CASE("Blank and fully masked frames report a state instead of throwing, and tracking recovers", "[system]") {
   const World world = make_world("endoscope", small_world(70, false));
   System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), deterministic_config(world));
@@ -277,6 +311,7 @@ TEST_CASE("Blank and fully masked frames report a state instead of throwing, and
   for (int i = 40; i < 43; ++i) {
     CHECK(results[i].state == TrackingState::Lost);
     CHECK_FALSE(results[i].reason.empty());
+    CHECK(results[i].local_keyframes == 0);
   }
   // Relocalisation against the map brings tracking back once images return.
   int recovered = 0;

@@ -29,6 +29,11 @@ struct TrackResult {
   int keypoints_rejected = 0;
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
+  /// The local map the frame was tracked against (0 when it got no pose to search from): its keyframes, at
+  /// most 80, and the map points outside the frame's matches that projected into its view. A frame's tracking
+  /// cost follows these two more than the size of the map (docs/performance.md).
+  int local_keyframes = 0;
+  int local_points_in_view = 0;
   bool new_keyframe = false;
   /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was
   /// asked to give way, so that one of the next frames can (ORB-SLAM interrupts its local BA the same way).

@@ -61,7 +61,8 @@ class Tracker {
   bool track_with_motion_model(Frame& frame);
   bool track_reference_keyframe(Frame& frame);
   bool relocalize(Frame& frame);
-  bool track_local_map(Frame& frame, float radius_factor, int min_inliers);
+  /// Also reports the local map's size in `result`.
+  bool track_local_map(Frame& frame, float radius_factor, int min_inliers, TrackResult& result);
   /// Motion-only optimisation of frame.T_camera_world against its matched points; marks outliers and
   /// returns the inlier count.
   int optimize_pose(Frame& frame);
