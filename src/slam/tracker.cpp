@@ -17,8 +17,6 @@ namespace {
 // Loose descriptor threshold for searches the geometry guides (ORB-SLAM's TH_HIGH).
 constexpr int kGuidedDistance = 100;
 
-// Local keyframes for local-map tracking: enough to cover the view, bounded so the cost stays flat.
-constexpr std::size_t kMaxLocalKeyframes = 80;
 constexpr std::size_t kLocalNeighbours = 10;
 
 }  // namespace

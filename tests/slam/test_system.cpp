@@ -279,7 +279,7 @@ TEST_CASE("TrackResult reports the local map a frame was tracked against", "[sys
     if (results[i].state != TrackingState::Ok) continue;
     INFO("frame " << i);
     CHECK(results[i].local_keyframes >= 1);
-    CHECK(std::size_t(results[i].local_keyframes) <= std::min<std::size_t>(80, keyframes_before[i]));
+    CHECK(std::size_t(results[i].local_keyframes) <= std::min(Tracker::kMaxLocalKeyframes, keyframes_before[i]));
     CHECK(std::size_t(results[i].local_points_in_view) <= points_before[i]);
     searched += results[i].local_points_in_view > 0;
   }

@@ -30,8 +30,8 @@ struct TrackResult {
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
   /// The local map the frame was tracked against (0 when it got no pose to search from): its keyframes, at
-  /// most 80, and the map points outside the frame's matches that projected into its view. A frame's tracking
-  /// cost follows these two more than the size of the map (docs/performance.md).
+  /// most Tracker::kMaxLocalKeyframes, and the map points outside the frame's matches that projected into its
+  /// view. A frame's tracking cost follows these two more than the size of the map (docs/performance.md).
   int local_keyframes = 0;
   int local_points_in_view = 0;
   bool new_keyframe = false;

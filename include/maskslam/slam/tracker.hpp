@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <optional>
@@ -23,6 +24,9 @@ namespace maskslam {
 /// whole trajectory with the map (as ORB-SLAM does); trajectory() composes them with the current poses.
 class Tracker {
  public:
+  /// Local keyframes for local-map tracking: enough to cover the view, bounded so the cost stays flat.
+  static constexpr std::size_t kMaxLocalKeyframes = 80;
+
   Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend);
 
   /// Tracks one frame. `mapper_idle` says whether the local mapper could take a keyframe now. When the
