@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stop_token>
@@ -14,6 +15,7 @@
 
 #include "maskslam/backend/reprojection_error.hpp"
 #include "maskslam/error.hpp"
+#include "maskslam/geometry/pose_refinement.hpp"
 #include "solver_summary.hpp"
 #include "sparse_cholesky.hpp"
 
@@ -25,6 +27,9 @@ namespace {
 constexpr std::size_t kDenseSchurMaxKeyframes = 50;
 // Motion-only BA needs a few more matches than the 3 of a minimal pose to be worth solving.
 constexpr std::size_t kMinPoseObservations = 6;
+// A round of motion-only BA has converged once a step lowers its cost by less than this fraction, Ceres'
+// default function tolerance.
+constexpr double kPoseFunctionTolerance = 1e-6;
 
 struct PoseBlock {
   std::array<double, 4> q{};  // x, y, z, w as Eigen stores it
@@ -104,9 +109,8 @@ std::vector<bool> usable_now(const PinholeCamera& camera, const Parameters& para
   return usable;
 }
 
-// A residual whose point is held fixed (every one of motion-only BA): the point is a constant of the cost
-// rather than a constant parameter block, so Ceres has no point blocks to track, and the Jacobian is the
-// analytic one, which together cut motion-only BA several times over.
+// A residual whose point is held fixed (BundlePoint::fixed): the point is a constant of the cost rather than
+// a constant parameter block, so Ceres has no point block to track for it.
 class FixedPointReprojectionCost final : public ceres::SizedCostFunction<ReprojectionError::kResiduals,
                                                                          ReprojectionError::kQuaternionSize,
                                                                          ReprojectionError::kTranslationSize> {
@@ -236,7 +240,7 @@ PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const
     detail::choose_sparse_cholesky(solver_options, options.threads);
     solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   } else {
-    // Poses alone (motion-only BA): a few 6-dof blocks over hundreds of residuals, where forming the small
+    // Poses alone (every point fixed): a few 6-dof blocks over hundreds of residuals, where forming the small
     // normal equations costs a fraction of a QR of the tall Jacobian.
     solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   }
@@ -342,6 +346,7 @@ BundleSummary CeresBackend::optimize_global(BundleProblem& problem) const {
 
 PoseSummary CeresBackend::optimize_pose(PoseProblem& problem) const {
   problem.camera.validate();
+  const PinholeCamera& camera = problem.camera;
   Parameters parameters;
   parameters.poses.push_back(to_block(problem.T_camera_world));
   parameters.pose_fixed.push_back(false);
@@ -352,22 +357,52 @@ PoseSummary CeresBackend::optimize_pose(PoseProblem& problem) const {
     parameters.point_fixed.push_back(true);
     residuals.push_back({0, k, observation.pixel, observation.sigma});
   }
+  // Whitened pixel residuals, the cost local BA minimises, with the Jacobian of a perturbation in the camera
+  // frame. The inactive ones (behind the camera or with a bad sigma at the start, outliers later) are never
+  // evaluated.
+  const auto whitened = [&](std::size_t k, const SE3d& T, Eigen::Vector2d& r, Eigen::Matrix<double, 2, 6>* J) {
+    const PoseObservation& observation = problem.observations[k];
+    const Eigen::Vector3d p_camera = T * observation.p_world;
+    if (!(p_camera.z() > 0)) return false;
+    r = (camera.project(p_camera) - observation.pixel) / observation.sigma;
+    if (J) {
+      const Eigen::Matrix<double, 2, 3> d_pixel = camera.project_jacobian(p_camera) / observation.sigma;
+      J->leftCols<3>() = d_pixel;
+      J->rightCols<3>() = -d_pixel * hat(p_camera);
+    }
+    return true;
+  };
+  // A point that crosses behind the camera costs as much as one a thousand sigmas off.
+  constexpr double kBehindCameraError = 1e3;
 
   PoseSummary summary;
-  std::vector<bool> active = usable_now(problem.camera, parameters, residuals);
+  SE3d T = problem.T_camera_world;
+  std::vector<bool> active = usable_now(camera, parameters, residuals);
+  std::vector<char> use(residuals.size());
   for (int round = 0; round < options_.pose_rounds; ++round) {
-    if (round > 0) active = classify(problem.camera, parameters, residuals, options_.outlier_chi2);
+    if (round > 0) active = classify(camera, parameters, residuals, options_.outlier_chi2);
     if (static_cast<std::size_t>(std::count(active.begin(), active.end(), true)) < kMinPoseObservations) break;
-    const PassResult pass = solve_pass(problem.camera, parameters, residuals, active,
-                                       round < options_.pose_robust_rounds, options_.pose_iterations, options_);
-    if (!pass.usable) break;
-    if (!summary.usable) summary.initial_cost = pass.initial_cost;
-    summary.final_cost = pass.final_cost;
-    summary.iterations += pass.iterations;
+    std::copy(active.begin(), active.end(), use.begin());
+    PoseRefinementOptions refinement;
+    refinement.max_iterations = options_.pose_iterations;
+    refinement.huber_delta =
+        round < options_.pose_robust_rounds ? options_.huber_delta : std::numeric_limits<double>::infinity();
+    refinement.relative_decrease = kPoseFunctionTolerance;
+    const PoseRefinementResult refined =
+        detail::refine_pose_with(T, residuals.size(), use, refinement, kBehindCameraError, whitened);
+    const SE3d& solved = refined.T_camera_world;
+    if (!solved.translation().allFinite() || !solved.quaternion().coeffs().allFinite() ||
+        !std::isfinite(refined.final_cost))
+      break;
+    T = solved;
+    parameters.poses[0] = to_block(T);
+    if (!summary.usable) summary.initial_cost = refined.initial_cost;
+    summary.final_cost = refined.final_cost;
+    summary.iterations += refined.iterations;
     summary.usable = true;
   }
-  if (summary.usable) problem.T_camera_world = from_block(parameters.poses[0]);
-  set_inliers(summary, classify(problem.camera, parameters, residuals, options_.outlier_chi2));
+  if (summary.usable) problem.T_camera_world = T;
+  set_inliers(summary, classify(camera, parameters, residuals, options_.outlier_chi2));
   return summary;
 }
 

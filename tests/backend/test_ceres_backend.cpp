@@ -315,6 +315,33 @@ TEMPLATE_TEST_CASE("motion-only BA with noise and outliers recovers the pose and
   CHECK(summary.inliers == truth.size() - caught - false_alarms);
 }
 
+TEMPLATE_TEST_CASE("motion-only BA converges as well 200 m from the world's origin as at it", "[backend][pose]",
+                   CeresBackend, maskslam::NoBackend) {
+  // The same scene and the same perturbation in the camera frame, once as generated and once with the world
+  // shifted by 200 m, a hundred times the scene's baseline: only the world's coordinates differ.
+  const SyntheticBundle scene = maskslam::make_synthetic_bundle({});
+  SE3d::Tangent xi;
+  xi << 0.1, -0.05, 0.08, 0.02, -0.03, 0.01;
+  const Eigen::Vector3d offset(150.0, -100.0, 80.0);
+  const SE3d T_world_shifted(Eigen::Quaterniond::Identity(), -offset);
+
+  maskslam::PoseProblem near = pose_problem(scene, 2);
+  near.T_camera_world = SE3d::exp(xi) * near.T_camera_world;
+  maskslam::PoseProblem far = pose_problem(scene, 2);
+  for (auto& observation : far.observations) observation.p_world += offset;
+  far.T_camera_world = SE3d::exp(xi) * scene.T_camera_world_truth[2] * T_world_shifted;
+
+  const auto near_summary = TestType().optimize_pose(near);
+  const auto far_summary = TestType().optimize_pose(far);
+  REQUIRE(near_summary.usable);
+  REQUIRE(far_summary.usable);
+  CHECK(far_summary.iterations == near_summary.iterations);
+  CHECK(far_summary.inliers == far.observations.size());
+  const SE3d far_error = far.T_camera_world * (scene.T_camera_world_truth[2] * T_world_shifted).inverse();
+  CHECK(far_error.translation().norm() < 1e-8);
+  CHECK(far_error.angle() < 1e-8);
+}
+
 TEST_CASE("the Ceres backend survives degenerate problems and rejects malformed ones", "[backend][ceres]") {
   const CeresBackend backend;
   SyntheticBundle scene = window_scene({});

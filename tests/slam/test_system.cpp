@@ -103,7 +103,7 @@ TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   CHECK(masked_rmse < 0.01 * masked.path_length);
-  // Measured: masked 0.000307, unmasked 0.00265 (88% lower), path 0.0355.
+  // Measured: masked 0.00034, unmasked 0.00198 (83 % lower), path 0.0355.
   CHECK(masked_rmse <= 0.4 * unmasked_rmse);
 }
 
@@ -119,7 +119,7 @@ TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[sys
   const double rmse = ate_rmse(masked);
   INFO("ATE " << rmse << " over a path of " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: 0.0116 over 2.48.
+  // Measured: 0.0100 over 2.48.
   CHECK(rmse < 0.01 * masked.path_length);
 }
 
@@ -134,7 +134,7 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   INFO("masked: tracked " << masked.tracked_after_init << " of " << masked.frames_after_init);
   CHECK(masked.frames_after_init >= 140);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: masked 0.473 (96 % lower), unmasked 11.1, path 44.7. At 320x240 even the static
+  // Measured: masked 0.443 (96 % lower), unmasked 11.1, path 44.7. At 320x240 even the static
   // world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is 2 %, not the 1 % of 640x480.
   CHECK(masked_rmse < 0.02 * masked.path_length);
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
@@ -424,12 +424,12 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(closed.loops[0].sim3_inliers >= 20);
   CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.00166 without, 0.000555 with (67 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes (keyframe 75 with 0, 37 Sim3 inliers, a scale drift of 0.885 corrected).
+  // Measured: 0.00146 without, 0.00059 with (60 % lower) over a lap of 0.466; the loop is found at the
+  // second lap's first keyframes (keyframe 72 with 0, 41 Sim3 inliers, a scale drift of 0.908 corrected).
   CHECK(closed_rmse < 0.75 * open_rmse);
   // Frames are stored as offsets from their reference keyframes, so they must take the loop's scale
   // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
-  // 0.000555, keyframes 0.000545; 1.11x before frames followed the scale.
+  // 0.00059, keyframes 0.000569; 1.11x before frames followed the scale.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
 
   // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,

@@ -9,7 +9,11 @@
 //   again without the loss.
 // - optimize_pose: motion-only BA of one frame against fixed map points, in rounds: after each round
 //   every observation is re-classified by the chi-square test (outliers may come back), the next round
-//   uses the inliers only, and the Huber loss is dropped for the last rounds.
+//   uses the inliers only, and the Huber loss is dropped for the last rounds. Its six parameters are solved
+//   by the dense Levenberg-Marquardt of geometry/pose_refinement.hpp on the same whitened pixel cost, not by
+//   Ceres: building and preprocessing a Ceres problem for each round made a call four times as slow, and
+//   Ceres' (q, t) parameters rotate about the world's origin, which conditions the step worse the farther
+//   the camera travels (docs/performance.md).
 // - optimize_global: every keyframe and point, the same gauge rule, Huber loss.
 // - optimize_pose_graph: the similarity pose graph of loop closing (src/backend/ceres_pose_graph.cpp).
 // A bundle problem's stop token, once requested, ends the solve after the current iteration with the

@@ -20,7 +20,7 @@
 
 #include "maskslam/error.hpp"
 #include "maskslam/geometry/camera.hpp"
-#include "maskslam/geometry/damped_step.hpp"
+#include "maskslam/geometry/pose_refinement.hpp"
 #include "maskslam/geometry/ransac.hpp"
 #include "maskslam/geometry/se3.hpp"
 
@@ -152,50 +152,8 @@ inline std::vector<SE3d> p3p(const std::array<Eigen::Vector3d, 3>& points_world,
   return poses;
 }
 
-/// Settings of pose refinement.
-struct PoseRefinementOptions {
-  int max_iterations = 10;
-  /// Huber threshold on the reprojection error, normalized units; must be > 0.
-  double huber_delta = 0.0;
-};
-
-/// The refined pose and the robust cost before and after.
-struct PoseRefinementResult {
-  SE3d T_camera_world;
-  double initial_cost = 0.0;
-  double final_cost = 0.0;
-  int iterations = 0;
-};
-
-namespace detail {
-
-inline double huber_cost(double error_sq, double delta) {
-  if (error_sq <= delta * delta) return 0.5 * error_sq;
-  return delta * (std::sqrt(error_sq) - 0.5 * delta);
-}
-
-inline double robust_pose_cost(const SE3d& T_camera_world, std::span<const Eigen::Vector3d> points_world,
-                               std::span<const Eigen::Vector2d> observed, std::span<const char> use,
-                               double delta) {
-  double cost = 0.0;
-  Eigen::Vector2d r;
-  for (std::size_t i = 0; i < points_world.size(); ++i) {
-    if (!use.empty() && !use[i]) continue;
-    if (reprojection_residual(T_camera_world, points_world[i], observed[i], r, nullptr)) {
-      cost += huber_cost(r.squaredNorm(), delta);
-    } else {
-      // A point behind the camera costs as much as one at the far end of the Huber range, so stepping
-      // through the image plane is never rewarded.
-      cost += huber_cost(1.0, delta);
-    }
-  }
-  return cost;
-}
-
-}  // namespace detail
-
 /// Levenberg-Marquardt on the reprojection errors of the selected correspondences (use empty = all) with a
-/// Huber loss, updating T_camera_world by left perturbations exp(delta) T.
+/// Huber loss, updating T_camera_world by left perturbations exp(delta) T (geometry/pose_refinement.hpp).
 inline PoseRefinementResult refine_pose(const SE3d& T_camera_world, std::span<const Eigen::Vector3d> points_world,
                                         std::span<const Eigen::Vector2d> observed, std::span<const char> use,
                                         const PoseRefinementOptions& options) {
@@ -210,41 +168,13 @@ inline PoseRefinementResult refine_pose(const SE3d& T_camera_world, std::span<co
     message << "PoseRefinementOptions::huber_delta = " << options.huber_delta << " must be positive";
     throw InputError(message.str());
   }
-  const double delta = options.huber_delta;
-  PoseRefinementResult result;
-  result.T_camera_world = T_camera_world;
-  double cost = detail::robust_pose_cost(T_camera_world, points_world, observed, use, delta);
-  result.initial_cost = cost;
-  double lambda = 1e-4;
-  Eigen::Vector2d r;
-  Eigen::Matrix<double, 2, 6> J;
-  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
-    result.iterations = iteration + 1;
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-    for (std::size_t i = 0; i < points_world.size(); ++i) {
-      if (!use.empty() && !use[i]) continue;
-      if (!detail::reprojection_residual(result.T_camera_world, points_world[i], observed[i], r, &J)) continue;
-      const double e = r.norm();
-      // IRLS weight of the Huber loss.
-      const double w = e <= delta ? 1.0 : delta / e;
-      H.noalias() += w * J.transpose() * J;
-      g.noalias() += w * J.transpose() * r;
-    }
-    const bool improved = detail::levenberg_marquardt_step(H, g, lambda, 1e-12, [&](const auto& step) {
-      const SE3d candidate = SE3d::exp(step) * result.T_camera_world;
-      const double candidate_cost = detail::robust_pose_cost(candidate, points_world, observed, use, delta);
-      if (!(candidate_cost < cost)) return false;
-      const double decrease = cost - candidate_cost;
-      result.T_camera_world = candidate;
-      cost = candidate_cost;
-      if (decrease < 1e-14 * cost || step.norm() < 1e-12) iteration = options.max_iterations;
-      return true;
-    });
-    if (!improved) break;
-  }
-  result.final_cost = cost;
-  return result;
+  // One normalized unit is about a focal length of pixels: far off the image for any point behind it.
+  constexpr double kBehindCameraError = 1.0;
+  return detail::refine_pose_with(
+      T_camera_world, observed.size(), use, options, kBehindCameraError,
+      [&](std::size_t i, const SE3d& T, Eigen::Vector2d& r, Eigen::Matrix<double, 2, 6>* J) {
+        return detail::reprojection_residual(T, points_world[i], observed[i], r, J);
+      });
 }
 
 /// Settings of PnP-RANSAC. max_error is the inlier reprojection error in normalized units.
