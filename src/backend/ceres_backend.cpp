@@ -170,7 +170,7 @@ class StopWhenRequested : public ceres::IterationCallback {
 // One Levenberg-Marquardt solve over the active residuals. On failure the parameters are restored.
 PassResult solve_pass(const PinholeCamera& camera, Parameters& parameters, const std::vector<Residual>& residuals,
                       const std::vector<bool>& active, bool robust, int iterations, const CeresBackendOptions& options,
-                      const std::stop_token& stop = {}) {
+                      const std::stop_token& stop) {
   PassResult result;
   std::vector<std::size_t> used;
   for (std::size_t k = 0; k < residuals.size(); ++k) {
