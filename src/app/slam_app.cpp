@@ -252,6 +252,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.extractor.n_levels = orb.n_levels.value_or(config.extractor.n_levels);
   config.extractor.ini_th_fast = orb.ini_th_fast.value_or(config.extractor.ini_th_fast);
   config.extractor.min_th_fast = orb.min_th_fast.value_or(config.extractor.min_th_fast);
+  config.extractor.mask_support_radius = orb.mask_support_radius.value_or(config.extractor.mask_support_radius);
   System<S, R, B> slam(settings.camera, config, std::move(segmenter), make_rejector<R>(a));
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
@@ -308,7 +309,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
        << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
        << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
-       << "  \"orb_features\": " << config.extractor.n_features << ",\n"
+       << "  \"orb_features\": " << config.extractor.n_features << ", \"mask_support_radius\": "
+       << config.extractor.mask_support_radius << ",\n"
        << "  \"frames\": " << stats.size() << ",\n"
        << "  \"tracked_frames\": " << tracked << ",\n"
        << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"

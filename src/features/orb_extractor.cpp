@@ -127,11 +127,20 @@ class MaskIndex {
     cv::integral(ones, integral_, CV_32S);
   }
 
-  bool masked_at(cv::Point2f level0) const {
+  // Whether any masked level-0 pixel lies in the box of half-side `radius` level pixels around a corner at
+  // `level_point` of a level `scale` times coarser; radius 0 asks about the one pixel the corner rounds to.
+  bool masked_near(cv::Point2f level_point, double scale, int radius) const {
     if (mask_.empty()) return false;
-    const int x = std::clamp(cvRound(level0.x), 0, mask_.cols - 1);
-    const int y = std::clamp(cvRound(level0.y), 0, mask_.rows - 1);
-    return mask_.at<std::uint8_t>(y, x) != 0;
+    const auto to_level0 = [&](float level_coordinate, int offset, int size) {
+      const int level0 = cvRound((level_coordinate + static_cast<float>(offset)) * static_cast<float>(scale));
+      return std::clamp(level0, 0, size - 1);
+    };
+    const int x0 = to_level0(level_point.x, -radius, mask_.cols);
+    const int x1 = to_level0(level_point.x, radius, mask_.cols) + 1;
+    const int y0 = to_level0(level_point.y, -radius, mask_.rows);
+    const int y1 = to_level0(level_point.y, radius, mask_.rows) + 1;
+    return integral_.at<int>(y1, x1) - integral_.at<int>(y0, x1) - integral_.at<int>(y1, x0) +
+               integral_.at<int>(y0, x0) > 0;
   }
 
   // [x0, x1) x [y0, y1) in level-0 pixels, clipped to the image.
@@ -215,7 +224,7 @@ std::vector<cv::KeyPoint> unmasked_corners(const cv::Mat& level, const std::vect
   const auto append_unmasked = [&](const std::vector<cv::KeyPoint>& corners) {
     const std::size_t before = out.size();
     for (const cv::KeyPoint& corner : corners) {
-      if (!mask.masked_at(corner.pt * static_cast<float>(scale))) out.push_back(corner);
+      if (!mask.masked_near(corner.pt, scale, options.mask_support_radius)) out.push_back(corner);
     }
     return out.size() - before;
   };
@@ -461,6 +470,10 @@ OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
     reject("min_th_fast must be in 1..ini_th_fast, got " + std::to_string(options.min_th_fast));
   }
   if (options.cell_size < 8) reject("cell_size must be at least 8 pixels, got " + std::to_string(options.cell_size));
+  if (options.mask_support_radius < 0 || options.mask_support_radius > kOrbEdge) {
+    reject("mask_support_radius must be in 0.." + std::to_string(kOrbEdge) + ", got " +
+           std::to_string(options.mask_support_radius));
+  }
   scales_.resize(static_cast<std::size_t>(options.n_levels));
   scales_[0] = 1.0;
   for (std::size_t level = 1; level < scales_.size(); ++level)

@@ -124,11 +124,13 @@ CameraSettings parse(const SettingsReader& reader) {
   read_into(reader, "ORBextractor.nLevels", orb.n_levels);
   read_into(reader, "ORBextractor.iniThFAST", orb.ini_th_fast);
   read_into(reader, "ORBextractor.minThFAST", orb.min_th_fast);
+  read_into(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius);
   require(reader, orb.n_features.value_or(1) > 0, "ORBextractor.nFeatures", "positive");
   require(reader, orb.scale_factor.value_or(2) > 1, "ORBextractor.scaleFactor", "greater than 1");
   require(reader, orb.n_levels.value_or(1) >= 1, "ORBextractor.nLevels", "at least 1");
   require(reader, orb.ini_th_fast.value_or(1) > 0, "ORBextractor.iniThFAST", "positive");
   require(reader, orb.min_th_fast.value_or(1) > 0, "ORBextractor.minThFAST", "positive");
+  require(reader, orb.mask_support_radius.value_or(0) >= 0, "ORBextractor.maskSupportRadius", "at least 0");
   return settings;
 }
 
@@ -183,6 +185,8 @@ std::string settings_to_string(const CameraSettings& settings) {
       << "ORBextractor.nLevels: " << orb.n_levels.value_or(preset.n_levels) << "\n"
       << "ORBextractor.iniThFAST: " << orb.ini_th_fast.value_or(preset.ini_th_fast) << "\n"
       << "ORBextractor.minThFAST: " << orb.min_th_fast.value_or(preset.min_th_fast) << "\n";
+  // ORB-SLAM has no such key; written only when stated, so files for it stay as it writes them.
+  if (orb.mask_support_radius) out << "ORBextractor.maskSupportRadius: " << *orb.mask_support_radius << "\n";
   return out.str();
 }
 

@@ -256,7 +256,9 @@ void LocalMapper::optimize_global() {
   std::lock_guard lock(map_.mutex());
   if (map_.keyframe_count() < 2) return;
   detail::MapBundle bundle = detail::build_global_bundle(map_, camera_);
+  const std::map<KeyFrameId, double> depths_before = map_.median_depths();
   detail::apply_bundle(map_, bundle, backend_.optimize_global(bundle.problem));
+  map_.follow_scale_change(depths_before);
 }
 
 }  // namespace maskslam

@@ -255,6 +255,7 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
   // Every keyframe's pose before the correction: the pose graph measures its odometry edges with these.
   std::map<KeyFrameId, Sim3d> before;
   for (const auto& [id, keyframe] : map_.keyframes()) before[id] = similarity_of(keyframe.T_camera_world);
+  const std::map<KeyFrameId, double> depths_before = map_.median_depths();
 
   // 1. The current neighbourhood jumps to where the loop says it is; its points move along with the
   //    keyframe that first corrects them.
@@ -374,13 +375,12 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
     map_.point(id).position_world = position;
     map_.update_normal_and_depth(id);
   }
-  // The correction took each keyframe from its rigid pose (scale 1) to its node, so the node's scale is what
-  // it did to the keyframe's surroundings: the points around it now lie 1/scale as far from it.
   for (std::size_t n = 0; n < node_ids.size(); ++n) {
-    KeyFrame& keyframe = map_.keyframe(node_ids[n]);
-    keyframe.T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
-    keyframe.geometry_scale /= graph.nodes[n].S_camera_world.scale();
+    map_.keyframe(node_ids[n]).T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
   }
+  // Not the node's own scale: a keyframe's points mostly follow the older keyframes they are anchored to,
+  // whose scale can differ from its own by a fifth next to the loop, and frames near it see those points.
+  map_.follow_scale_change(depths_before);
   if (on_correction_) on_correction_(map_);
   return closure;
 }
@@ -425,10 +425,12 @@ void LoopCloser::merge_global_ba(bool wait) {
 void LoopCloser::merge(const GlobalBundle& global) {
   std::map<KeyFrameId, SE3d> before;
   for (const auto& [id, keyframe] : map_.keyframes()) before.emplace(id, keyframe.T_camera_world);
+  const std::map<KeyFrameId, double> depths_before = map_.median_depths();
   detail::apply_bundle(map_, global.bundle, global.summary);
   closures_[global.closure].global_ba = global.summary.usable;
   if (!global.summary.usable) return;
   map_.carry_along_correction(before, global.first_new_keyframe, global.first_new_point);
+  map_.follow_scale_change(depths_before);
   if (on_correction_) on_correction_(map_);
 }
 

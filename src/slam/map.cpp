@@ -308,6 +308,21 @@ double Map::median_depth(KeyFrameId keyframe_id) const {
   return depths[depths.size() / 2];
 }
 
+std::map<KeyFrameId, double> Map::median_depths() const {
+  std::map<KeyFrameId, double> depths;
+  for (const auto& [id, keyframe] : keyframes_) depths.emplace(id, median_depth(id));
+  return depths;
+}
+
+void Map::follow_scale_change(const std::map<KeyFrameId, double>& before) {
+  for (auto& [id, keyframe] : keyframes_) {
+    const auto then = before.find(id);
+    if (then == before.end() || !(then->second > 0)) continue;
+    const double now = median_depth(id);
+    if (now > 0 && std::isfinite(now)) keyframe.geometry_scale *= now / then->second;
+  }
+}
+
 int Map::predict_octave(const MapPoint& p, double distance) const {
   if (!(distance > 0) || !(p.max_distance > 0)) return 0;
   // The tolerance keeps a distance exactly at a level's boundary on that level despite rounding in log.

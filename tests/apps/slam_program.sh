@@ -34,13 +34,16 @@ grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no
 deferred=$(awk -F, 'NR > 1 { n += $7 } END { print n }' "$work/run/frames.csv")
 [ "$deferred" -eq 0 ] || fail "a deterministic run's frames.csv marks $deferred deferred keyframes"
 grep -q '"keyframes_deferred": 0,' "$work/run/report.json" || fail "report.json does not count 0 deferred keyframes"
-grep -q '"orb_features": 1000,' "$work/run/report.json" || fail "report.json does not give the camera.yaml's 1000 features"
+grep -q '"orb_features": 1000, "mask_support_radius": 3,' "$work/run/report.json" ||
+  fail "report.json does not give the camera.yaml's 1000 features and the default mask support radius, 3"
 grep -q '"mask_dilation": 0,' "$work/run/report.json" || fail "report.json does not give the default mask dilation, 0"
 # A settings file without ORBextractor.nFeatures leaves the program's preset (driving: 2000) in force.
 grep -v '^ORBextractor.nFeatures' "$work/data/camera.yaml" > "$work/no_orb_budget.yaml"
+echo "ORBextractor.maskSupportRadius: 5" >> "$work/no_orb_budget.yaml"
 "$bin/driving_slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
   --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null
-grep -q '"orb_features": 2000,' "$work/run_preset/report.json" || fail "a settings file without nFeatures replaced the preset"
+grep -q '"orb_features": 2000, "mask_support_radius": 5,' "$work/run_preset/report.json" ||
+  fail "a settings file without nFeatures replaced the preset, or its maskSupportRadius was not used"
 grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"

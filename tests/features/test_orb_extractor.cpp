@@ -188,6 +188,62 @@ TEST_CASE("OrbExtractor spends the budget outside a 40% mask and never inside it
   CHECK(features.keypoints.size() > static_cast<std::size_t>(outside) + 250);
 }
 
+namespace {
+
+// Keypoints of `extractor` on the background texture with two moving things pasted on it, given their exact
+// mask, that are not FAST corners of the background alone at the same level, place and score: corners that
+// the things' rims make, and that move with them though their own pixels lie outside the mask.
+int corners_made_by_the_rim(const OrbExtractor& extractor) {
+  const cv::Mat background = vga_texture();
+  cv::Mat image = background.clone();
+  cv::Mat mask(kVga, CV_8UC1, cv::Scalar(0));
+  const cv::Rect box(200, 140, 220, 200);
+  maskslam::synthetic_texture(box.size(), 9).copyTo(image(box));
+  mask(box).setTo(255);
+  cv::circle(image, cv::Point(520, 380), 60, cv::Scalar(240), cv::FILLED, cv::LINE_AA);
+  cv::circle(mask, cv::Point(520, 380), 60, cv::Scalar(255), cv::FILLED);
+
+  const maskslam::OrbDetection alone = extractor.detect(background);
+  const std::vector<cv::KeyPoint> kept = extractor.extract(image, mask).keypoints;
+  REQUIRE(kept.size() >= 950);
+  return static_cast<int>(std::count_if(kept.begin(), kept.end(), [&](const cv::KeyPoint& k) {
+    const auto scale = static_cast<float>(extractor.scale(k.octave));
+    const cv::Point2f at(std::round(k.pt.x / scale), std::round(k.pt.y / scale));
+    const auto& cells = alone.cells[static_cast<std::size_t>(k.octave)];
+    return std::none_of(cells.begin(), cells.end(), [&](const maskslam::OrbDetection::Cell& cell) {
+      return std::any_of(cell.corners.begin(), cell.corners.end(), [&](const cv::KeyPoint& corner) {
+        return corner.pt == at && corner.response == k.response;
+      });
+    });
+  }));
+}
+
+}  // namespace
+
+TEST_CASE("Corners that a masked thing's rim makes are dropped, not only those on masked pixels", "[orb]") {
+  // One FAST threshold, so that every corner kept is one the detection of the background lists.
+  const auto one_threshold = [](int radius) {
+    OrbExtractorOptions options;
+    options.min_th_fast = options.ini_th_fast;
+    options.mask_support_radius = radius;
+    return OrbExtractor(options);
+  };
+  const int by_default = corners_made_by_the_rim(one_threshold(OrbExtractorOptions{}.mask_support_radius));
+  const int by_pixel = corners_made_by_the_rim(one_threshold(0));
+  const int beyond_suppression = corners_made_by_the_rim(one_threshold(5));
+  INFO("kept corners the rims make: " << by_default << " by default, " << by_pixel
+       << " dropping only those on masked pixels, " << beyond_suppression << " at radius 5");
+  CHECK(by_pixel >= 30);
+  // The few left by default are the ring's neighbours: non-maximum suppression compares a corner with those
+  // one pixel away, whose rings reach 4 pixels, and a coarse level's pixel blends its finer level's.
+  CHECK(by_default <= 10);
+  CHECK(beyond_suppression == 0);
+
+  CHECK_THROWS_AS(OrbExtractor(with([](OrbExtractorOptions& o) { o.mask_support_radius = -1; })), InputError);
+  CHECK_THROWS_AS(OrbExtractor(with([](OrbExtractorOptions& o) { o.mask_support_radius = maskslam::kOrbEdge + 1; })),
+                  InputError);
+}
+
 TEST_CASE("A detection finished with the mask gives the features of masked extraction", "[orb]") {
   const OrbExtractor extractor;
   cv::Mat image = vga_texture();

@@ -90,10 +90,12 @@ TEST_CASE("Settings: defaults for optional keys, YAML without the directive", "[
   CHECK_FALSE(s.orb.n_levels);
   CHECK_FALSE(s.orb.ini_th_fast);
   CHECK_FALSE(s.orb.min_th_fast);
+  CHECK_FALSE(s.orb.mask_support_radius);
   // ORB-SLAM2 reads every ORBextractor key, so a written file states them all.
   const std::string written = settings_to_string(s);
   CHECK_THAT(written, Catch::Contains("ORBextractor.nFeatures: 1000\n") && Catch::Contains("ORBextractor.nLevels: 8\n") &&
                           Catch::Contains("ORBextractor.scaleFactor: 1.2\n") && Catch::Contains("ORBextractor.minThFAST: 7\n"));
+  CHECK_THAT(written, !Catch::Contains("maskSupportRadius"));
   const CameraSettings plain = read_settings_from_string("Camera.fx: 1\nCamera.fy: 2\nCamera.cx: 3\nCamera.cy: 4\nCamera.RGB: 0\n", "x");
   CHECK(plain.camera.cy == 4.0);
   CHECK_FALSE(plain.rgb);
@@ -114,7 +116,7 @@ TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable",
   s.camera.height = 480;
   s.fps = 20;
   s.rgb = false;
-  s.orb = {1500, 1.25, 6, 25, 9};
+  s.orb = {1500, 1.25, 6, 25, 9, 5};
   const auto dir = test::scratch_dir("settings_round_trip");
   const std::string path = (dir / "out.yaml").string();
   write_settings(path, s);
@@ -137,6 +139,7 @@ TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable",
   CHECK(r.orb.n_levels == 6);
   CHECK(r.orb.ini_th_fast == 25);
   CHECK(r.orb.min_th_fast == 9);
+  CHECK(r.orb.mask_support_radius == 5);
 
   // ORB-SLAM2 opens the file by path and reads each key as a float or int; its check is isOpened().
   cv::FileStorage orbslam2(path, cv::FileStorage::READ);
@@ -169,6 +172,8 @@ TEST_CASE("Settings: missing or invalid keys name the key and the file", "[io][s
   CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be at least 1"));
   CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be positive"));
   CHECK_THAT(error_of(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be positive"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskSupportRadius: -1\n"),
+             Catch::Contains("ORBextractor.maskSupportRadius must be at least 0"));
   CHECK_THAT(error_of("%YAML:1.0\nCamera.fx: [1, \n"), Catch::Contains("not readable YAML"));
   CHECK_THAT(error_of(""), Catch::Contains("cam.yaml"));
   // Text on which OpenCV 4.6's parser never returns, found by fuzzing: refused before it gets there.

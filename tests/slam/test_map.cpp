@@ -182,6 +182,38 @@ TEST_CASE("What was made after a snapshot follows the correction of the keyframe
                     Catch::Contains("no pose before the correction for keyframe 1"));
 }
 
+TEST_CASE("A keyframe's geometry scale follows the change of depth a correction made around it", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(10, {0, 0, 0}));
+  const KeyFrameId b = map.add_keyframe(make_keyframe(10, {1, 0, 0}));
+  const KeyFrameId lone = map.add_keyframe(make_keyframe(10, {2, 0, 0}));
+  // a sees five points at depths 2..6 (median 4), b sees three of them.
+  std::vector<MapPointId> points;
+  for (int i = 0; i < 5; ++i) {
+    points.push_back(map.add_map_point(Eigen::Vector3d(0.1 * i, 0, 2 + i), a));
+    map.add_observation(points.back(), a, i);
+    if (i >= 2) map.add_observation(points.back(), b, i);
+  }
+  map.keyframe(a).geometry_scale = 0.5;
+  const std::map<KeyFrameId, double> before = map.median_depths();
+  CHECK(before.at(a) == 4.0);
+  CHECK(before.at(b) == 5.0);
+  CHECK(before.at(lone) == 0.0);
+
+  // The correction scaled a's surroundings by 1.5 about a's centre, and moved b a metre back along z.
+  for (MapPointId id : points) map.point(id).position_world *= 1.5;
+  map.keyframe(b).T_camera_world = SE3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-1, 0, 1));
+  map.follow_scale_change(before);
+  CHECK(map.keyframe(a).geometry_scale == Approx(0.75));
+  // b's points now lie at depths 7, 8.5 and 10 from the camera a metre further back: median 8.5, against 5.
+  CHECK(map.keyframe(b).geometry_scale == Approx(8.5 / 5.0));
+  CHECK(map.keyframe(lone).geometry_scale == 1.0);
+  // A keyframe that saw points and sees none now keeps its scale rather than taking 0.
+  for (MapPointId id : points) map.erase_map_point(id);
+  map.follow_scale_change(before);
+  CHECK(map.keyframe(a).geometry_scale == Approx(0.75));
+}
+
 TEST_CASE("Map rejects inconsistent input with InputError", "[map]") {
   Map map;
   KeyFrame kf = make_keyframe(3, {0, 0, 0});

@@ -103,7 +103,7 @@ TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   CHECK(masked_rmse < 0.01 * masked.path_length);
-  // Measured: masked 0.00034, unmasked 0.00198 (83 % lower), path 0.0355.
+  // Measured: masked 0.00017, unmasked 0.00198 (91 % lower), path 0.0355.
   CHECK(masked_rmse <= 0.4 * unmasked_rmse);
 }
 
@@ -119,7 +119,7 @@ TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[sys
   const double rmse = ate_rmse(masked);
   INFO("ATE " << rmse << " over a path of " << masked.path_length);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: 0.0100 over 2.48.
+  // Measured: 0.0110 over 2.48.
   CHECK(rmse < 0.01 * masked.path_length);
 }
 
@@ -134,7 +134,7 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   INFO("masked: tracked " << masked.tracked_after_init << " of " << masked.frames_after_init);
   CHECK(masked.frames_after_init >= 140);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: masked 0.443 (96 % lower), unmasked 11.1, path 44.7. At 320x240 even the static
+  // Measured: masked 0.604 (95 % lower), unmasked 11.0, path 44.7. At 320x240 even the static
   // world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is 2 %, not the 1 % of 640x480.
   CHECK(masked_rmse < 0.02 * masked.path_length);
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
@@ -424,18 +424,19 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   CHECK(closed.loops[0].sim3_inliers >= 20);
   CHECK(closed.loops[0].global_ba);
   CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.00146 without, 0.00059 with (60 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes (keyframe 72 with 0, 41 Sim3 inliers, a scale drift of 0.908 corrected).
+  // Measured: 0.0011 without, 0.000301 with (73 % lower) over a lap of 0.466; the loop is found at the
+  // second lap's first keyframes (keyframe 81 with 6, 105 Sim3 inliers, a scale drift of 1.414 corrected).
   CHECK(closed_rmse < 0.75 * open_rmse);
-  // Frames are stored as offsets from their reference keyframes, so they must take the loop's scale
-  // correction with them, and a frame that became a keyframe must follow that keyframe. Measured: frames
-  // 0.00059, keyframes 0.000569; 1.11x before frames followed the scale.
+  // Frames are stored as offsets from their reference keyframes, so they must take the change of scale
+  // around those keyframes with them, and a frame that became a keyframe must follow that keyframe.
+  // Measured: frames 0.000301, keyframes 0.000292; 1.68x when frames took the keyframe's own node scale
+  // rather than its points' change of depth, 1.11x before frames followed the scale at all.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
 
   // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,
   // and before the keyframe for a frame under 50 points (TrackerOptions::scarce_keyframe_tracked) no rule
   // fired in the three frames after the keyframe at frame 206 (60, 51, 44 points): it lost frames 210-289
-  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000555.
+  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000541.
   const RunSummary preset = drive(true, true, endoscope_config());
   INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
                               << " frames tracked, ATE " << ate_rmse(preset));

@@ -10,11 +10,12 @@
 // Per pyramid level the image is cut into cells of `cell_size` pixels; FAST runs in each cell with
 // `ini_th_fast` and, where a cell yields nothing, again with `min_th_fast`. A quadtree then keeps the
 // strongest corner of each of N regions so the features cover the image evenly; N per level is geometric in
-// the scale (coarse levels hold less image). Cells wholly inside the mask are not searched, corners on
-// masked pixels are dropped, and a level that cannot fill its share hands the rest to the other levels, so
-// the total stays close to n_features when part of the image is masked (ORB-SLAM2/3 accept a mask and
-// ignore it). Orientation is the intensity centroid of a radius-15 disc; descriptors are rBRIEF (the 256
-// learned pairs of Rublee et al.) on the level image smoothed with a 7x7 Gaussian, sigma 2.
+// the scale (coarse levels hold less image). Cells wholly inside the mask are not searched, corners whose
+// FAST ring (3 pixels of their level) touches a masked pixel are dropped, and a level that cannot fill its
+// share hands the rest to the other levels, so the total stays close to n_features when part of the image
+// is masked (ORB-SLAM2/3 accept a mask and ignore it). Orientation is the intensity centroid of a radius-15
+// disc; descriptors are rBRIEF (the 256 learned pairs of Rublee et al.) on the level image smoothed with a
+// 7x7 Gaussian, sigma 2.
 
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -51,6 +52,12 @@ struct OrbExtractorOptions {
   int min_th_fast = 7;           ///< FAST threshold for cells where ini_th_fast finds nothing, 1..ini_th_fast
   int cell_size = 30;            ///< FAST grid cell side in level pixels, >= 8
   bool parallel_levels = false;  ///< process levels with cv::parallel_for_; the result is identical
+  /// A corner is dropped when a masked pixel lies within this many pixels of its level (a square),
+  /// 0..kOrbEdge.
+  /// FAST decides on a ring of radius 3 around the corner: where the ring crosses a moving object's rim, the
+  /// corner is made by the rim and moves with it, though its own pixel is static. 0 checks only the corner's
+  /// own pixel, as the seeds' rejection does.
+  int mask_support_radius = 3;
 };
 
 /// The half of extraction that needs no mask: the pyramid, its smoothed levels and each FAST cell's corners

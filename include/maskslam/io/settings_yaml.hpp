@@ -38,6 +38,8 @@ struct OrbSettings {
   std::optional<int> n_levels;
   std::optional<int> ini_th_fast;
   std::optional<int> min_th_fast;
+  /// maskslam's own key, ORBextractor.maskSupportRadius: OrbExtractorOptions::mask_support_radius.
+  std::optional<int> mask_support_radius;
 };
 
 /// A camera and how to read its images. camera.width and camera.height are 0 when the file does not

@@ -15,7 +15,9 @@ namespace maskslam {
 /// Settings of MaskRejector.
 struct MaskRejectorOptions {
   /// Grow the mask by this many pixels (a disc), so keypoints on an object's rim, whose patches straddle
-  /// the moving edge, go too. 0 = the mask as it is.
+  /// the moving edge, go too. 0 = the mask as it is. OrbExtractor, given this rejector's extraction_mask,
+  /// already drops corners whose FAST ring touches it (OrbExtractorOptions::mask_support_radius); growing
+  /// the mask also covers a segmenter's error at the rim.
   int dilation_radius = 0;
 };
 

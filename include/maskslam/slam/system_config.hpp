@@ -121,9 +121,11 @@ struct SystemConfig {
   LoopClosingOptions loop;
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
-  /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area. Off, the
-  /// extractor spends it on the whole image as ORB-SLAM does. Either way, outside deterministic mode the
-  /// pyramid and FAST detection run beside segmentation and only the mask-dependent rest waits for the mask.
+  /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area and
+  /// corners that a masked object's rim makes are dropped (OrbExtractorOptions::mask_support_radius). Off,
+  /// the extractor spends it on the whole image as ORB-SLAM does, and only the rejector's rule applies.
+  /// Either way, outside deterministic mode the pyramid and FAST detection run beside segmentation and only
+  /// the mask-dependent rest waits for the mask.
   bool extract_with_mask = true;
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order, on the caller's thread (with CeresBackend at its default one thread). OpenCV's worker pool is
