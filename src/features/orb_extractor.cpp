@@ -116,7 +116,7 @@ void require_inside(const cv::Mat& image, cv::Point2f point, int margin, const c
   }
 }
 
-// Answers "is this level-0 pixel rejected" and "is this whole level-0 rectangle rejected" in O(1).
+// Answers "is a masked pixel near this corner" and "is this whole level-0 rectangle masked" in O(1).
 class MaskIndex {
  public:
   explicit MaskIndex(const cv::Mat& mask) : mask_(mask) {
@@ -131,32 +131,35 @@ class MaskIndex {
   // `level_point` of a level `scale` times coarser; radius 0 asks about the one pixel the corner rounds to.
   bool masked_near(cv::Point2f level_point, double scale, int radius) const {
     if (mask_.empty()) return false;
-    const auto to_level0 = [&](float level_coordinate, int offset, int size) {
-      const int level0 = cvRound((level_coordinate + static_cast<float>(offset)) * static_cast<float>(scale));
-      return std::clamp(level0, 0, size - 1);
+    const auto to_level0 = [&](float level_coordinate, int offset) {
+      return cvRound((level_coordinate + static_cast<float>(offset)) * static_cast<float>(scale));
     };
-    const int x0 = to_level0(level_point.x, -radius, mask_.cols);
-    const int x1 = to_level0(level_point.x, radius, mask_.cols) + 1;
-    const int y0 = to_level0(level_point.y, -radius, mask_.rows);
-    const int y1 = to_level0(level_point.y, radius, mask_.rows) + 1;
-    return integral_.at<int>(y1, x1) - integral_.at<int>(y0, x1) - integral_.at<int>(y1, x0) +
-               integral_.at<int>(y0, x0) > 0;
+    return masked_in(to_level0(level_point.x, -radius), to_level0(level_point.y, -radius),
+                     to_level0(level_point.x, radius) + 1, to_level0(level_point.y, radius) + 1) > 0;
   }
 
   // [x0, x1) x [y0, y1) in level-0 pixels, clipped to the image.
   bool fully_masked(int x0, int y0, int x1, int y1) const {
     if (mask_.empty()) return false;
+    clip(x0, y0, x1, y1);
+    return masked_in(x0, y0, x1, y1) == static_cast<long>(x1 - x0) * (y1 - y0);
+  }
+
+ private:
+  void clip(int& x0, int& y0, int& x1, int& y1) const {
     x0 = std::clamp(x0, 0, mask_.cols);
     x1 = std::clamp(x1, 0, mask_.cols);
     y0 = std::clamp(y0, 0, mask_.rows);
     y1 = std::clamp(y1, 0, mask_.rows);
-    const long area = static_cast<long>(x1 - x0) * (y1 - y0);
-    const long masked = static_cast<long>(integral_.at<int>(y1, x1)) - integral_.at<int>(y0, x1) -
-                        integral_.at<int>(y1, x0) + integral_.at<int>(y0, x0);
-    return masked == area;
   }
 
- private:
+  // Masked pixels in [x0, x1) x [y0, y1), clipped to the image.
+  long masked_in(int x0, int y0, int x1, int y1) const {
+    clip(x0, y0, x1, y1);
+    return static_cast<long>(integral_.at<int>(y1, x1)) - integral_.at<int>(y0, x1) - integral_.at<int>(y1, x0) +
+           integral_.at<int>(y0, x0);
+  }
+
   cv::Mat mask_;
   cv::Mat integral_;
 };
