@@ -70,9 +70,9 @@ class Map {
   double median_depth(KeyFrameId keyframe) const;
   /// median_depth of every keyframe, taken before a correction for follow_scale_change.
   std::map<KeyFrameId, double> median_depths() const;
-  /// After a correction that moved keyframes and points (a global bundle adjustment): multiplies each
-  /// keyframe's geometry_scale by the ratio of its median depth now to `before`'s, the change of scale the
-  /// correction made around it. Keyframes without a depth then or now keep theirs.
+  /// After a correction that moved keyframes and points (a loop correction, a global bundle adjustment):
+  /// multiplies each keyframe's geometry_scale by the ratio of its median depth now to `before`'s, the
+  /// change of scale the correction made around it. Keyframes without a depth then or now keep theirs.
   void follow_scale_change(const std::map<KeyFrameId, double>& before);
   /// The pyramid level at which a point at `distance` metres is expected to be detected.
   int predict_octave(const MapPoint& point, double distance) const;
