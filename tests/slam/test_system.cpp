@@ -134,8 +134,10 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   INFO("masked: tracked " << masked.tracked_after_init << " of " << masked.frames_after_init);
   CHECK(masked.frames_after_init >= 140);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: masked 0.604 (95 % lower), unmasked 11.0, path 44.7. At 320x240 even the static
-  // world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is 2 %, not the 1 % of 640x480.
+  // Measured: masked 0.698 (94 % lower), unmasked 11.3, path 44.7 (0.604 and 11.0 before driving_config()'s
+  // keyframe rule went from 0.5 to 0.8, which halved the masked ATE summed over six seeds at 640x480). At
+  // 320x240 even the static world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is
+  // 2 %, not the 1 % of 640x480.
   CHECK(masked_rmse < 0.02 * masked.path_length);
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
 }

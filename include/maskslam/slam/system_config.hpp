@@ -47,7 +47,7 @@ struct TrackerOptions {
   /// still covered. Right after a keyframe those are few, and in a fast turn the tracked points halve
   /// before the frame falls under them: the masked driving loop lost track so, tracking 186 points after
   /// one keyframe and 47 at the next, against 56 reference points. 0, the default, turns the rule off:
-  /// driving_config() sets 0.5, and on test_slam's endoscope circuit 0.5 cost the loop closure.
+  /// driving_config() sets 0.8, and on test_slam's endoscope circuit 0.5 cost the loop closure.
   double falling_keyframe_ratio = 0.0;
   /// A frame that tracks fewer than this many points gets a keyframe whatever its reference keyframe holds
   /// and however recent the last keyframe is (0 turns the rule off; ORB-SLAM3 has it, at 75, for inertial
@@ -160,11 +160,17 @@ struct SystemConfig {
 /// 2000 ORB features, as ORB-SLAM2's KITTI settings: the near road flows out of view within a few frames, and
 /// with the van ahead masked, 1000 features lost the driving world in its first turn (seed 11, 45 % tracked)
 /// or tracked 85.8 % (seed 7); 2000 track 99.8 % on seeds 5, 7 and 11 (docs/slam.md). And a keyframe as soon
-/// as the tracked points halve (TrackerOptions::falling_keyframe_ratio): in a turn they fall that fast.
+/// as the tracked points fall to 0.8 of the most since the last keyframe (TrackerOptions::falling_keyframe_ratio).
+/// With the van ahead masked a frame tracks half the points a static frame does, and the reference
+/// keyframe's points seen three times are fewer still, so the rules that compare with them fire late: a
+/// keyframe every 4.9 frames against 3.4 static (6 to 12 frames apart where the points thinned), and the
+/// monocular scale drifted by 6-8 % along the street. At 0.5 (the rule's first use, for turns) the masked
+/// world's six seeds summed to 3.12 m ATE, at 0.8 to 1.61 m; the static worlds' sum went 1.07 -> 1.03 m.
+/// 0.9 summed to 1.52 m with 40 % more keyframes than 0.8 (docs/slam.md, "Trajectory error").
 inline SystemConfig driving_config() {
   SystemConfig config;
   config.extractor.n_features = kRoadSceneFeatures;
-  config.tracker.falling_keyframe_ratio = 0.5;
+  config.tracker.falling_keyframe_ratio = 0.8;
   config.tracker.local_map_radius = 2.5f;
   config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
   return config;
