@@ -5,6 +5,14 @@ include(Catch)
 add_library(maskslam_catch_main OBJECT catch_main.cpp)
 target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
 
+# The timeout guards against a hang. ASan and UBSan run the full-system tests about 7 times slower (the
+# masked underwater world: 56 s Release, 427 s instrumented on a loaded 2-core machine), which puts the loop
+# tests past 600 s there.
+set(test_timeout 600)
+if(MASKSLAM_SANITIZE)
+  set(test_timeout 1800)
+endif()
+
 # One test program per folder (tests/geometry -> test_geometry), so adding a test file needs no CMake edit.
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS test_dirs)
@@ -22,7 +30,16 @@ foreach(dir IN LISTS test_dirs)
     MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     MASKSLAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  catch_discover_tests(test_${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT 600)
+  # ctest -j starts the costliest tests first. CI's checkout has no timings from an earlier run, so the full
+  # system runs (slam) and the long renders (sim) say so here; otherwise they would start last, in file order,
+  # and run one at a time after everything else.
+  set(cost 0)
+  if(area STREQUAL "slam")
+    set(cost 2)
+  elseif(area STREQUAL "sim")
+    set(cost 1)
+  endif()
+  catch_discover_tests(test_${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT ${test_timeout} COST ${cost})
 endforeach()
 
 # The reprojection-error test checks the functor under Ceres' own autodiff.
