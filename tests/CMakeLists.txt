@@ -7,7 +7,7 @@ target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
 
 # The timeout guards against a hang. ASan and UBSan run the full-system tests about 7 times slower (the
 # masked underwater world: 56 s Release, 427 s instrumented on a loaded 2-core machine), which puts the loop
-# tests past 600 s there.
+# test past 600 s there.
 set(test_timeout 600)
 if(MASKSLAM_SANITIZE)
   set(test_timeout 1800)

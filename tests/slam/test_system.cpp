@@ -357,38 +357,37 @@ TEST_CASE("A kidnapped camera relocalises against the keyframes of a place it le
   CHECK(ate.error.rmse < 0.01 * path);
 }
 
-namespace {
-
-// The endoscope world's closed circuit with instruments, masked, then the start of a second lap: the camera
-// sees the first frames' tissue again, which only a loop closure ties to the drifted map. The loop tests are
-// three test cases so that ctest can run them side by side: together they took over ctest's 600 s under ASan.
-class LoopCircuit {
- public:
-  static constexpr int kLap = 300;
-  static constexpr int kSecondLap = 40;
-
-  LoopCircuit() : world_(make_world("endoscope", circuit_options())) {
-    // Rendered once for the runs of a test case: rendering costs as much as tracking here.
-    for (int i = 0; i < kLap; ++i) {
-      const RenderedFrame frame = world_.render(i);
-      shots_.push_back({frame.image, frame.mask, frame.T_world_camera});
-    }
-    for (int i = 1; i < kLap; ++i) {
-      lap_length_ += (world_.T_world_camera(i).translation() - world_.T_world_camera(i - 1).translation()).norm();
-    }
+TEST_CASE("Loop closing: driving the circuit again, the camera finds its start and the drift is taken out",
+          "[system][loop]") {
+  // The endoscope world's closed circuit with instruments, masked, then the start of a second lap: the camera
+  // sees the first frames' tissue again, which only a loop closure ties to the drifted map.
+  constexpr int kLap = 300;
+  constexpr int kSecondLap = 40;
+  WorldOptions options = small_world(kLap, true);
+  options.width = 640;
+  options.height = 480;
+  options.path = CameraPath::Loop;
+  const World world = make_world("endoscope", options);
+  // Rendered once for both runs: rendering costs as much as tracking here.
+  struct Shot {
+    cv::Mat image;
+    cv::Mat mask;
+    SE3d T_world_camera;
+  };
+  std::vector<Shot> shots;
+  for (int i = 0; i < kLap; ++i) {
+    const RenderedFrame frame = world.render(i);
+    shots.push_back({frame.image, frame.mask, frame.T_world_camera});
   }
-
-  double lap_length() const { return lap_length_; }
-
-  RunSummary drive(bool loop_closing, bool deterministic = true, const SystemConfig& preset = {}) const {
-    SystemConfig config = deterministic_config(world_, 1000, preset);
+  const auto drive = [&](bool loop_closing, bool deterministic = true, const SystemConfig& preset = {}) {
+    SystemConfig config = deterministic_config(world, 1000, preset);
     config.loop.enabled = loop_closing;
     config.deterministic = deterministic;
-    System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world_.camera(), config);
+    System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
     RunSummary summary;
     for (int k = 0; k < kLap + kSecondLap; ++k) {
-      const Shot& frame = shots_[std::size_t(k % kLap)];
-      const double timestamp = world_.timestamp(k);
+      const Shot& frame = shots[std::size_t(k % kLap)];
+      const double timestamp = world.timestamp(k);
       summary.ground_truth.push_back({timestamp, frame.T_world_camera});
       const TrackResult result = slam.track(frame.image, timestamp, &frame.mask);
       summary.tracked_after_init += result.state == TrackingState::Ok;
@@ -399,53 +398,19 @@ class LoopCircuit {
     summary.loops = slam.loop_closer().closures();
     summary.trajectory = slam.trajectory();
     summary.keyframes = slam.keyframe_trajectory();
-    summary.path_length = lap_length_;
+    for (int i = 1; i < kLap; ++i) {
+      summary.path_length += (world.T_world_camera(i).translation() - world.T_world_camera(i - 1).translation()).norm();
+    }
     return summary;
-  }
-
- private:
-  struct Shot {
-    cv::Mat image;
-    cv::Mat mask;
-    SE3d T_world_camera;
   };
-
-  static WorldOptions circuit_options() {
-    WorldOptions options = small_world(kLap, true);
-    options.width = 640;
-    options.height = 480;
-    options.path = CameraPath::Loop;
-    return options;
-  }
-
-  World world_;
-  std::vector<Shot> shots_;
-  double lap_length_ = 0.0;
-};
-
-// A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse solves
-// that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as the SLAM
-// programs' --deterministic holds it.
-class OneOpenCvThread {
- public:
-  OneOpenCvThread() : threads_(cv::getNumThreads()) { cv::setNumThreads(1); }
-  ~OneOpenCvThread() { cv::setNumThreads(threads_); }
-  OneOpenCvThread(const OneOpenCvThread&) = delete;
-  OneOpenCvThread& operator=(const OneOpenCvThread&) = delete;
-
- private:
-  int threads_;
-};
-
-}  // namespace
-
-TEST_CASE("Loop closing: driving the circuit again, the camera finds its start and the drift is taken out",
-          "[system][loop]") {
-  const LoopCircuit circuit;
-  const OneOpenCvThread one_thread;
+  // A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse
+  // solves that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as
+  // the SLAM programs' --deterministic holds it.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
   const std::size_t threads_before = maskslam::test_support::process_threads().value_or(0);
-  const RunSummary open = circuit.drive(false);
-  const RunSummary closed = circuit.drive(true);
+  const RunSummary open = drive(false);
+  const RunSummary closed = drive(true);
   const double open_rmse = ate_rmse(open);
   const double closed_rmse = ate_rmse(closed);
   const double keyframe_rmse = compute_ate(closed.ground_truth, closed.keyframes).error.rmse;
@@ -469,28 +434,21 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
   // Measured: frames 0.000301, keyframes 0.000292; 1.68x when frames took the keyframe's own node scale
   // rather than its points' change of depth, 1.11x before frames followed the scale at all.
   CHECK(closed_rmse < 1.06 * keyframe_rmse);
-  // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
-  CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
-}
 
-TEST_CASE("Loop closing with the endoscope preset: the circuit is tracked throughout and its loop closed",
-          "[system][loop]") {
   // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,
   // and before the keyframe for a frame under 50 points (TrackerOptions::scarce_keyframe_tracked) no rule
   // fired in the three frames after the keyframe at frame 206 (60, 51, 44 points): it lost frames 210-289
   // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000541.
-  const LoopCircuit circuit;
-  const OneOpenCvThread one_thread;
-  const RunSummary preset = circuit.drive(true, true, endoscope_config());
+  const RunSummary preset = drive(true, true, endoscope_config());
   INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
                               << " frames tracked, ATE " << ate_rmse(preset));
   CHECK(preset.tracked_after_init == preset.frames_after_init);
   CHECK(preset.loops.size() == 1);
-  CHECK(ate_rmse(preset) < 0.01 * circuit.lap_length());
-}
+  CHECK(ate_rmse(preset) < 0.01 * closed.path_length);
+  // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
+  CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
+  cv::setNumThreads(opencv_threads);
 
-TEST_CASE("Loop closing, threaded: the second lap is tracked and every merged loop had its global BA",
-          "[system][loop]") {
   // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
   // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat, and
   // threaded tracking depends on how much CPU the mapper gets. Where the stretch from frame 190 to 215 tracks
@@ -502,13 +460,12 @@ TEST_CASE("Loop closing, threaded: the second lap is tracked and every merged lo
   // camera comes back over the first keyframes, so this checks what holds however the threads are scheduled:
   // the second lap is tracked, every merged loop had its global BA, and the ATE of the tracked frames is under
   // 1 % of the lap, the static world's bound.
-  const LoopCircuit circuit;
-  const RunSummary threaded = circuit.drive(true, false);
+  const RunSummary threaded = drive(true, false);
   const double threaded_rmse = ate_rmse(threaded);
   INFO("threaded ATE " << threaded_rmse << " with " << threaded.loops.size() << " loops, "
                        << threaded.tracked_after_init << " of " << threaded.frames_after_init << " frames tracked, "
-                       << threaded.second_lap_tracked << " of the second lap's " << LoopCircuit::kSecondLap);
-  CHECK(threaded.second_lap_tracked == LoopCircuit::kSecondLap);
+                       << threaded.second_lap_tracked << " of the second lap's " << kSecondLap);
+  CHECK(threaded.second_lap_tracked == kSecondLap);
   for (const LoopClosure& loop : threaded.loops) CHECK(loop.global_ba);
-  CHECK(threaded_rmse < 0.01 * circuit.lap_length());
+  CHECK(threaded_rmse < 0.01 * closed.path_length);
 }
