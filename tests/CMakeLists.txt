@@ -7,7 +7,7 @@ target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
 
 # The timeout guards against a hang. ASan and UBSan run the full-system tests about 7 times slower (the
 # masked underwater world: 56 s Release, 427 s instrumented on a loaded 2-core machine), which puts the loop
-# test past 600 s there.
+# test past 600 s there. The SLAM programs' test (127 s instrumented) shares the same guard.
 set(test_timeout 600)
 if(MASKSLAM_SANITIZE)
   set(test_timeout 1800)
@@ -62,7 +62,7 @@ endif()
 add_test(NAME slam_program
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/apps/slam_program.sh ${PROJECT_BINARY_DIR}/bin
     ${PROJECT_BINARY_DIR}/slam_program_check)
-set_tests_properties(slam_program PROPERTIES TIMEOUT 600)
+set_tests_properties(slam_program PROPERTIES TIMEOUT ${test_timeout})
 
 # The training tools: a few steps of every architecture must lower the loss and export an ONNX file that
 # cv2.dnn loads and that matches torch. Python is not instrumented, so the sanitizer build skips it.
