@@ -28,6 +28,13 @@ find_package(Threads REQUIRED)
 if(MASKSLAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under GCC's ASan, Eigen stops trusting malloc's 16-byte alignment (it tests __SANITIZE_ADDRESS__) and
+  # switches its inline aligned_malloc to a variant that stores an offset before the block, while the
+  # uninstrumented libceres.a keeps plain malloc and free. The linker keeps one copy of each inline function,
+  # so a block allocated one way was freed the other (seen in Ceres's sparse Cholesky during global BA).
+  # ASan's malloc is 16-byte aligned on x86-64, so telling Eigen so makes both sides agree.
+  # The libstdc++ assertions add bounds checks that ASan cannot see: an index past size() but within capacity().
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1 _GLIBCXX_ASSERTIONS)
 endif()
 
 # Warnings apply to our own code only; OpenCV, Eigen and Ceres arrive through imported targets, whose

@@ -30,7 +30,9 @@ struct Correspondences {
 Correspondences make_correspondences(int n, double noise_px, double outlier_fraction, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.64, 0.64), v(-0.48, 0.48), depth(2.0, 10.0), unit(0.0, 1.0);
-  std::normal_distribution<double> noise(0.0, noise_px / kFocal);
+  // std::normal_distribution requires a positive deviation; the noise-free cases pass 0.
+  std::normal_distribution<double> unit_normal(0.0, 1.0);
+  const auto noise = [&, sigma = noise_px / kFocal] { return sigma * unit_normal(rng); };
   Correspondences c;
   c.T_camera_world = random_pose(rng);
   const SE3d T_world_camera = c.T_camera_world.inverse();
@@ -40,7 +42,7 @@ Correspondences make_correspondences(int n, double noise_px, double outlier_frac
     const bool outlier = unit(rng) < outlier_fraction;
     c.is_outlier.push_back(outlier);
     c.observed.push_back(outlier ? Eigen::Vector2d(u(rng), v(rng))
-                                 : Eigen::Vector2d(p_camera.hnormalized() + Eigen::Vector2d(noise(rng), noise(rng))));
+                                 : Eigen::Vector2d(p_camera.hnormalized() + Eigen::Vector2d(noise(), noise())));
   }
   return c;
 }
