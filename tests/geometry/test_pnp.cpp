@@ -3,6 +3,7 @@
 #include <random>
 #include <vector>
 
+#include "../support/gaussian_noise.hpp"
 #include "maskslam/geometry/pnp.hpp"
 
 using maskslam::SE3d;
@@ -30,9 +31,7 @@ struct Correspondences {
 Correspondences make_correspondences(int n, double noise_px, double outlier_fraction, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.64, 0.64), v(-0.48, 0.48), depth(2.0, 10.0), unit(0.0, 1.0);
-  // std::normal_distribution requires a positive deviation; the noise-free cases pass 0.
-  std::normal_distribution<double> unit_normal(0.0, 1.0);
-  const auto noise = [&, sigma = noise_px / kFocal] { return sigma * unit_normal(rng); };
+  maskslam::test_support::GaussianNoise noise(noise_px / kFocal);
   Correspondences c;
   c.T_camera_world = random_pose(rng);
   const SE3d T_world_camera = c.T_camera_world.inverse();
@@ -42,7 +41,7 @@ Correspondences make_correspondences(int n, double noise_px, double outlier_frac
     const bool outlier = unit(rng) < outlier_fraction;
     c.is_outlier.push_back(outlier);
     c.observed.push_back(outlier ? Eigen::Vector2d(u(rng), v(rng))
-                                 : Eigen::Vector2d(p_camera.hnormalized() + Eigen::Vector2d(noise(), noise())));
+                                 : Eigen::Vector2d(p_camera.hnormalized() + Eigen::Vector2d(noise(rng), noise(rng))));
   }
   return c;
 }

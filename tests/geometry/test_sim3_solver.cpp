@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/gaussian_noise.hpp"
 #include "maskslam/geometry/sim3_solver.hpp"
 
 namespace {
@@ -27,9 +28,7 @@ std::vector<Sim3Match> make_matches(const Sim3d& S_12, int count, double noise, 
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> lateral(-1.5, 1.5);
   std::uniform_real_distribution<double> depth(2.0, 6.0);
-  // std::normal_distribution requires a positive deviation; the noise-free cases pass 0.
-  std::normal_distribution<double> unit_normal(0.0, 1.0);
-  const auto pixel_noise = [&] { return noise * unit_normal(rng); };
+  maskslam::test_support::GaussianNoise pixel_noise(noise);
   std::vector<Sim3Match> matches;
   while (int(matches.size()) < count) {
     const double z = depth(rng);
@@ -39,8 +38,8 @@ std::vector<Sim3Match> make_matches(const Sim3d& S_12, int count, double noise, 
     Sim3Match m;
     m.x1 = x1;
     m.x2 = x2;
-    m.pixel1 = pixel_of(x1) + Eigen::Vector2d(pixel_noise(), pixel_noise());
-    m.pixel2 = pixel_of(x2) + Eigen::Vector2d(pixel_noise(), pixel_noise());
+    m.pixel1 = pixel_of(x1) + Eigen::Vector2d(pixel_noise(rng), pixel_noise(rng));
+    m.pixel2 = pixel_of(x2) + Eigen::Vector2d(pixel_noise(rng), pixel_noise(rng));
     matches.push_back(m);
   }
   for (int k = 0; k < outliers; ++k) {

@@ -3,6 +3,7 @@
 #include <random>
 #include <vector>
 
+#include "../support/gaussian_noise.hpp"
 #include "maskslam/geometry/two_view.hpp"
 
 using maskslam::SE3d;
@@ -36,9 +37,7 @@ struct Scene {
 Scene make_scene(const SE3d& T_2_1, int n, bool planar, double noise_px, double outlier_fraction, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.6, 0.6), v(-0.45, 0.45), depth(3.0, 8.0), unit(0.0, 1.0);
-  // std::normal_distribution requires a positive deviation; the noise-free cases pass 0.
-  std::normal_distribution<double> unit_normal(0.0, 1.0);
-  const auto noise = [&, sigma = noise_px / kFocal] { return sigma * unit_normal(rng); };
+  maskslam::test_support::GaussianNoise noise(noise_px / kFocal);
   const Eigen::Vector3d normal = kPlaneNormal;
   Scene scene;
   scene.T_2_1 = T_2_1;
@@ -49,10 +48,10 @@ Scene make_scene(const SE3d& T_2_1, int n, bool planar, double noise_px, double 
     const Eigen::Vector3d p2 = T_2_1 * p;
     if (p2.z() <= 0.5 || std::abs(p2.x() / p2.z()) > 0.64 || std::abs(p2.y() / p2.z()) > 0.48) continue;
     scene.points.push_back(p);
-    scene.x1.push_back(p.hnormalized() + Eigen::Vector2d(noise(), noise()));
+    scene.x1.push_back(p.hnormalized() + Eigen::Vector2d(noise(rng), noise(rng)));
     const bool outlier = unit(rng) < outlier_fraction;
     scene.is_outlier.push_back(outlier);
-    scene.x2.push_back(outlier ? Eigen::Vector2d(u(rng), v(rng)) : Eigen::Vector2d(p2.hnormalized() + Eigen::Vector2d(noise(), noise())));
+    scene.x2.push_back(outlier ? Eigen::Vector2d(u(rng), v(rng)) : Eigen::Vector2d(p2.hnormalized() + Eigen::Vector2d(noise(rng), noise(rng))));
   }
   return scene;
 }
