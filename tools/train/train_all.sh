@@ -12,8 +12,9 @@
 # --folds-all also trains TernausNet-16 and ICNet on folds 1-3 of the 4-fold split (the shipped models are
 #             fold 0) into DATA/folds/, and prints each network's four folds' validation scores with their
 #             mean and std
-# --folds-fcn8s also trains FCN8s on folds 1-3 the same way, all three stages (after the shipped FCN8s, in
-#             its lane; about 7 hours more on one thread, so it is a separate option)
+# --folds-fcn8s also trains FCN8s on folds 1-3 the same way, all four stages (after the shipped FCN8s, in
+#             its lane; about 7 hours more on one thread for the first three, and an hour a fold for the
+#             fourth, so it is a separate option)
 # --quick     checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
 # Two jobs run side by side with one torch thread each ($MASKSLAM_TRAIN_THREADS): on this shared 2-core
 # machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md).
@@ -32,6 +33,7 @@ epochs_endoscope=10
 epochs_driving=12
 epochs_underwater=32
 epochs_underwater_third=24
+epochs_underwater_fourth=12
 quick=no
 usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--folds-fcn8s] [--quick]"
 while [ $# -gt 0 ]; do
@@ -44,7 +46,7 @@ while [ $# -gt 0 ]; do
       shift 2 ;;
     --folds-all) folds_all=yes; shift ;;
     --folds-fcn8s) folds_fcn8s=yes; shift ;;
-    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; epochs_underwater_third=1; shift ;;
+    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; epochs_underwater_third=1; epochs_underwater_fourth=1; shift ;;
     *) echo "$usage" >&2; exit 2 ;;
   esac
 done
@@ -66,8 +68,8 @@ start=$(date +%s)
 # of 40 frames (4-fold cross-validation by sequence; fold 0's sequences validate) with different seeds and
 # moving-object shares, and 2 held-out sequences with seeds used nowhere else. The underwater FCN8s
 # generalised better from more training sequences (the 8 shares repeated, new seeds): it is trained on the
-# first 24, then trained on from those weights on the first 36, then from those on all 48, see
-# docs/training.md.
+# first 24, then trained on from those weights on the first 36, then on the first 48, then on all 72, see
+# docs/training.md. Its training seeds skip the held-out ones (351, 352).
 train_fractions="0.10 0.15 0.20 0.25 0.30 0.35 0.40 0.45"
 test_fractions="0.30 0.20"
 render() {  # world seed dynamic-fraction
@@ -78,15 +80,19 @@ base_seed() {
   case $1 in endoscope) echo 100 ;; driving) echo 200 ;; underwater) echo 300 ;; esac
 }
 training_sequences() {
-  case $1 in underwater) echo 48 ;; *) echo 8 ;; esac
+  case $1 in underwater) echo 72 ;; *) echo 8 ;; esac
 }
-fraction_of() {  # 1-based training sequence index; the shares repeat after 8 sequences
-  echo $train_fractions | cut -d' ' -f$(( ($1 - 1) % 8 + 1 ))
+training_seed() {  # world 1-based training sequence index
+  if [ "$2" -gt 50 ]; then echo $(( $(base_seed $1) + $2 + 2 )); else echo $(( $(base_seed $1) + $2 )); fi
+}
+fraction_of() {  # world seed: the shares repeat every 8 seeds
+  echo $train_fractions | cut -d' ' -f$(( ($2 - $(base_seed $1) - 1) % 8 + 1 ))
 }
 for world in $worlds; do
   i=1
   while [ $i -le "$(training_sequences $world)" ]; do
-    render $world $(( $(base_seed $world) + i )) "$(fraction_of $i)" &
+    seed=$(training_seed $world $i)
+    render $world $seed "$(fraction_of $world $seed)" &
     if [ $(( i % 2 )) -eq 0 ]; then wait; fi
     i=$((i + 1))
   done
@@ -105,51 +111,59 @@ echo "rendered in $(( $(date +%s) - start )) s"
 
 recipe() {  # world
   count=$(training_sequences $1)
+  seeds="$(training_seed $1 1)..$(training_seed $1 $count)"
+  [ "$count" -gt 50 ] && seeds="$(training_seed $1 1)..$(training_seed $1 50) and $(training_seed $1 51)..$(training_seed $1 $count)"
   repeated=
-  [ "$count" -gt 8 ] && repeated=" (repeated for seeds $(( $(base_seed $1) + 9 ))..$(( $(base_seed $1) + count )))"
-  echo "maskslam-synth --world $1 --width 320 --height 256 --frames $frames: training seeds $(( $(base_seed $1) + 1 ))..$(( $(base_seed $1) + count ))" \
+  [ "$count" -gt 8 ] && repeated=" (repeated every 8 seeds)"
+  echo "maskslam-synth --world $1 --width 320 --height 256 --frames $frames: training seeds $seeds" \
     "with --dynamic-fraction $train_fractions$repeated, held-out seeds $(( $(base_seed $1) + 51 )), $(( $(base_seed $1) + 52 ))" \
     "with $test_fractions (all rendered by tools/train/train_all.sh)"
 }
-sequences() {  # world first-offset count
-  i=0
-  while [ $i -lt "$3" ]; do echo "$data/$1/seed$(( $(base_seed $1) + $2 + i ))"; i=$((i + 1)); done
+training_folders() {  # world count: the first count training sequences
+  i=1
+  while [ $i -le "$2" ]; do echo "$data/$1/seed$(training_seed $1 $i)"; i=$((i + 1)); done
+}
+held_out_folders() {  # world
+  echo "$data/$1/seed$(( $(base_seed $1) + 51 ))" "$data/$1/seed$(( $(base_seed $1) + 52 ))"
 }
 
 endoscope() {  # arch out [more train.py arguments]
   arch=$1 out=$2
   shift 2
   $train --arch $arch --width 0.125 --size 160x128 --labels binary --vertical-flip --epochs $epochs_endoscope --lr 1e-3 \
-    --train $(sequences endoscope 1 "$(training_sequences endoscope)") --test $(sequences endoscope 51 2) --threads "$threads" \
+    --train $(training_folders endoscope "$(training_sequences endoscope)") --test $(held_out_folders endoscope) --threads "$threads" \
     --data-recipe "$(recipe endoscope)" --out "$out" "$@"
 }
 driving() {  # out [more train.py arguments]
   out=$1
   shift
   $train --arch icnet --width 0.5 --size 320x256 --labels driving_classes --epochs $epochs_driving --lr 1e-3 \
-    --train $(sequences driving 1 "$(training_sequences driving)") --test $(sequences driving 51 2) --threads "$threads" \
+    --train $(training_folders driving "$(training_sequences driving)") --test $(held_out_folders driving) --threads "$threads" \
     --data-recipe "$(recipe driving)" --out "$out" "$@"
 }
 underwater() {  # out training-sequences epochs learning-rate [more train.py arguments]
   out=$1 used=$2 epochs=$3 rate=$4
   shift 4
   $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs "$epochs" --lr "$rate" \
-    --train $(sequences underwater 1 "$used") --test $(sequences underwater 51 2) --threads "$threads" \
+    --train $(training_folders underwater "$used") --test $(held_out_folders underwater) --threads "$threads" \
     --data-recipe "$(recipe underwater)" --out "$out" "$@"
 }
-# Three stages: from scratch on the first 24 sequences, then on the first 36 from those weights at half the
+# Four stages: from scratch on the first 24 sequences, then on the first 36 from those weights at half the
 # rate, warmed up (a fresh RMSProp's first steps are ~10x the rate and undid the first stage otherwise),
-# then on all 48 from the second stage's weights at 3e-5 for 24 epochs, warmed up the same way. Sorted, the
-# first 24 and 36 keep their fold positions among the 48, so each stage validates on the same quarter
-# (growing with the sequences).
-underwater_stages() {  # out first-stage-out second-stage-out [more train.py arguments]
+# then on the first 48 from the second stage's weights at 3e-5 for 24 epochs, then on all 72 at 2e-5 for 12,
+# each warmed up the same way. The first 24, 36 and 48 keep their fold positions among the 72, so each stage
+# validates on the same quarter (growing with the sequences). The fourth stage, the longest, has two torch
+# threads unless MASKSLAM_TRAIN_THREADS says otherwise: it runs after the first lane has finished, and alone
+# one job with two threads was faster than with one (311 s an epoch against over 540 s).
+underwater_stages() {  # out first-stage-out second-stage-out third-stage-out [more train.py arguments]
   # Not out/first: sh functions share one scope, and underwater() sets out.
-  third_stage=$1 first_stage=$2 second_stage=$3
-  shift 3
+  fourth_stage=$1 first_stage=$2 second_stage=$3 third_stage=$4
+  shift 4
   underwater "$first_stage" 24 $epochs_underwater 1e-4 "$@"
   underwater "$second_stage" 36 $epochs_underwater 5e-5 --warmup-epochs 1 --init-from "$first_stage.onnx" "$@"
-  underwater "$third_stage" "$(training_sequences underwater)" $epochs_underwater_third 3e-5 --warmup-epochs 1 \
-    --init-from "$second_stage.onnx" "$@"
+  underwater "$third_stage" 48 $epochs_underwater_third 3e-5 --warmup-epochs 1 --init-from "$second_stage.onnx" "$@"
+  underwater "$fourth_stage" "$(training_sequences underwater)" $epochs_underwater_fourth 2e-5 --warmup-epochs 1 \
+    --init-from "$third_stage.onnx" --threads "${MASKSLAM_TRAIN_THREADS:-2}" "$@"
 }
 # Folds 1-3: each shipped command (same data, width, input, epochs, optimiser, seed) with --fold k.
 endoscope_folds() {
@@ -161,10 +175,10 @@ driving_folds() {
 underwater_folds() {
   for fold in 1 2 3; do
     underwater_stages "$data/folds/underwater_fcn8s_small_fold$fold" "$data/folds/underwater_fcn8s_24seq_fold$fold" \
-      "$data/folds/underwater_fcn8s_36seq_fold$fold" --fold $fold
+      "$data/folds/underwater_fcn8s_36seq_fold$fold" "$data/folds/underwater_fcn8s_48seq_fold$fold" --fold $fold
   done
 }
-# The three FCN8s stages at 320x256 take longer than all the others together, so they have a lane of their own.
+# The four FCN8s stages at 320x256 take longer than all the others together, so they have a lane of their own.
 first_lane() {
   if wants endoscope; then
     endoscope ternausnet16 "$models/endoscope_ternausnet16_small"
@@ -176,7 +190,8 @@ first_lane() {
 }
 second_lane() {
   if wants underwater; then
-    underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq" "$data/underwater_fcn8s_36seq"
+    underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq" "$data/underwater_fcn8s_36seq" \
+      "$data/underwater_fcn8s_48seq"
   fi
   if wants underwater && [ $folds_fcn8s = yes ]; then underwater_folds; fi
 }
