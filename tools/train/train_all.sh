@@ -82,8 +82,13 @@ base_seed() {
 training_sequences() {
   case $1 in underwater) echo 72 ;; *) echo 8 ;; esac
 }
+# The held-out sequences have the seeds base + 51 and base + 52; the training seeds count up from base + 1
+# and step over them.
+held_out_offset=51
 training_seed() {  # world 1-based training sequence index
-  if [ "$2" -gt 50 ]; then echo $(( $(base_seed $1) + $2 + 2 )); else echo $(( $(base_seed $1) + $2 )); fi
+  offset=$2
+  if [ "$offset" -ge $held_out_offset ]; then offset=$((offset + 2)); fi
+  echo $(( $(base_seed $1) + offset ))
 }
 fraction_of() {  # world seed: the shares repeat every 8 seeds
   echo $train_fractions | cut -d' ' -f$(( ($2 - $(base_seed $1) - 1) % 8 + 1 ))
@@ -96,7 +101,7 @@ for world in $worlds; do
     if [ $(( i % 2 )) -eq 0 ]; then wait; fi
     i=$((i + 1))
   done
-  seed=$(( $(base_seed $world) + 51 ))
+  seed=$(( $(base_seed $world) + held_out_offset ))
   for fraction in $test_fractions; do
     render $world $seed "$fraction" &
     seed=$((seed + 1))
@@ -112,11 +117,11 @@ echo "rendered in $(( $(date +%s) - start )) s"
 recipe() {  # world
   count=$(training_sequences $1)
   seeds="$(training_seed $1 1)..$(training_seed $1 $count)"
-  [ "$count" -gt 50 ] && seeds="$(training_seed $1 1)..$(training_seed $1 50) and $(training_seed $1 51)..$(training_seed $1 $count)"
+  [ "$count" -ge $held_out_offset ] && seeds="$(training_seed $1 1)..$(training_seed $1 $((held_out_offset - 1))) and $(training_seed $1 $held_out_offset)..$(training_seed $1 $count)"
   repeated=
   [ "$count" -gt 8 ] && repeated=" (repeated every 8 seeds)"
   echo "maskslam-synth --world $1 --width 320 --height 256 --frames $frames: training seeds $seeds" \
-    "with --dynamic-fraction $train_fractions$repeated, held-out seeds $(( $(base_seed $1) + 51 )), $(( $(base_seed $1) + 52 ))" \
+    "with --dynamic-fraction $train_fractions$repeated, held-out seeds $(( $(base_seed $1) + held_out_offset )), $(( $(base_seed $1) + held_out_offset + 1 ))" \
     "with $test_fractions (all rendered by tools/train/train_all.sh)"
 }
 training_folders() {  # world count: the first count training sequences
@@ -124,7 +129,7 @@ training_folders() {  # world count: the first count training sequences
   while [ $i -le "$2" ]; do echo "$data/$1/seed$(training_seed $1 $i)"; i=$((i + 1)); done
 }
 held_out_folders() {  # world
-  echo "$data/$1/seed$(( $(base_seed $1) + 51 ))" "$data/$1/seed$(( $(base_seed $1) + 52 ))"
+  echo "$data/$1/seed$(( $(base_seed $1) + held_out_offset ))" "$data/$1/seed$(( $(base_seed $1) + held_out_offset + 1 ))"
 }
 
 endoscope() {  # arch out [more train.py arguments]
