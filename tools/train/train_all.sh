@@ -17,7 +17,8 @@
 #             fourth, so it is a separate option)
 # --quick     checks the pipeline in a few minutes: 8 frames per sequence, 1 epoch, models into DATA/models
 # Two jobs run side by side with one torch thread each ($MASKSLAM_TRAIN_THREADS): on this shared 2-core
-# machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md).
+# machine two single-threaded jobs were 4x faster than one job with two threads (docs/training.md). The
+# fourth FCN8s stage, which runs alone, has two unless $MASKSLAM_TRAIN_THREADS is set.
 set -eu
 
 root=$(cd "$(dirname "$0")/../.." && pwd)
