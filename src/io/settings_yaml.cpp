@@ -131,6 +131,24 @@ CameraSettings parse(const SettingsReader& reader) {
   require(reader, orb.ini_th_fast.value_or(1) > 0, "ORBextractor.iniThFAST", "positive");
   require(reader, orb.min_th_fast.value_or(1) > 0, "ORBextractor.minThFAST", "positive");
   require(reader, orb.mask_support_radius.value_or(0) >= 0, "ORBextractor.maskSupportRadius", "at least 0");
+
+  TrackerSettings& tracker = settings.tracker;
+  read_into(reader, "Tracker.initSearchRadius", tracker.init_search_radius);
+  read_into(reader, "Tracker.initMinMatches", tracker.init_min_matches);
+  read_into(reader, "Tracker.initMinPoints", tracker.init_min_points);
+  read_into(reader, "Tracker.motionModelRadius", tracker.motion_model_radius);
+  read_into(reader, "Tracker.localMapRadius", tracker.local_map_radius);
+  read_into(reader, "Tracker.minLocalMapInliers", tracker.min_local_map_inliers);
+  read_into(reader, "Tracker.resetWhenLostBelowKeyframes", tracker.reset_when_lost_below_keyframes);
+  // The ranges SystemConfig::validate() enforces, checked here so that the error names the key and the file.
+  require(reader, tracker.init_search_radius.value_or(1) > 0, "Tracker.initSearchRadius", "positive");
+  require(reader, tracker.init_min_matches.value_or(8) >= 8, "Tracker.initMinMatches", "at least 8");
+  require(reader, tracker.init_min_points.value_or(8) >= 8, "Tracker.initMinPoints", "at least 8");
+  require(reader, tracker.motion_model_radius.value_or(1) > 0, "Tracker.motionModelRadius", "positive");
+  require(reader, tracker.local_map_radius.value_or(1) > 0, "Tracker.localMapRadius", "positive");
+  require(reader, tracker.min_local_map_inliers.value_or(4) >= 4, "Tracker.minLocalMapInliers", "at least 4");
+  require(reader, tracker.reset_when_lost_below_keyframes.value_or(0) >= 0, "Tracker.resetWhenLostBelowKeyframes",
+          "at least 0");
   return settings;
 }
 
@@ -187,7 +205,44 @@ std::string settings_to_string(const CameraSettings& settings) {
       << "ORBextractor.minThFAST: " << orb.min_th_fast.value_or(preset.min_th_fast) << "\n";
   // ORB-SLAM has no such key; written only when stated, so files for it stay as it writes them.
   if (orb.mask_support_radius) out << "ORBextractor.maskSupportRadius: " << *orb.mask_support_radius << "\n";
+  const TrackerSettings& t = settings.tracker;
+  const auto stated = [&](const char* key, const auto& value) {
+    if (value) out << "Tracker." << key << ": " << *value << "\n";
+  };
+  const auto stated_real = [&](const char* key, const std::optional<double>& value) {
+    if (value) out << "Tracker." << key << ": " << yaml_real(*value) << "\n";
+  };
+  stated_real("initSearchRadius", t.init_search_radius);
+  stated("initMinMatches", t.init_min_matches);
+  stated("initMinPoints", t.init_min_points);
+  stated_real("motionModelRadius", t.motion_model_radius);
+  stated_real("localMapRadius", t.local_map_radius);
+  stated("minLocalMapInliers", t.min_local_map_inliers);
+  stated("resetWhenLostBelowKeyframes", t.reset_when_lost_below_keyframes);
   return out.str();
+}
+
+SystemConfig apply_settings(const CameraSettings& settings, SystemConfig config) {
+  config.fps = settings.fps;
+  const OrbSettings& orb = settings.orb;
+  OrbExtractorOptions& extractor = config.extractor;
+  extractor.n_features = orb.n_features.value_or(extractor.n_features);
+  extractor.scale_factor = orb.scale_factor.value_or(extractor.scale_factor);
+  extractor.n_levels = orb.n_levels.value_or(extractor.n_levels);
+  extractor.ini_th_fast = orb.ini_th_fast.value_or(extractor.ini_th_fast);
+  extractor.min_th_fast = orb.min_th_fast.value_or(extractor.min_th_fast);
+  extractor.mask_support_radius = orb.mask_support_radius.value_or(extractor.mask_support_radius);
+  const TrackerSettings& from = settings.tracker;
+  TrackerOptions& tracker = config.tracker;
+  tracker.init_search_radius = float(from.init_search_radius.value_or(tracker.init_search_radius));
+  tracker.init_min_matches = from.init_min_matches.value_or(tracker.init_min_matches);
+  tracker.init_min_points = from.init_min_points.value_or(tracker.init_min_points);
+  tracker.motion_model_radius = float(from.motion_model_radius.value_or(tracker.motion_model_radius));
+  tracker.local_map_radius = float(from.local_map_radius.value_or(tracker.local_map_radius));
+  tracker.min_local_map_inliers = from.min_local_map_inliers.value_or(tracker.min_local_map_inliers);
+  tracker.reset_when_lost_below_keyframes =
+      from.reset_when_lost_below_keyframes.value_or(tracker.reset_when_lost_below_keyframes);
+  return config;
 }
 
 void write_settings(const std::string& path, const CameraSettings& settings) {

@@ -23,6 +23,8 @@ void SystemConfig::validate() const {
   const TrackerOptions& t = tracker;
   require(t.init_min_keypoints >= 8, "tracker.init_min_keypoints", t.init_min_keypoints, ">= 8");
   require(t.init_min_matches >= 8, "tracker.init_min_matches", t.init_min_matches, ">= 8");
+  require(t.init_min_points >= 8, "tracker.init_min_points", t.init_min_points, ">= 8");
+  require(t.init_max_octave >= 0, "tracker.init_max_octave", t.init_max_octave, ">= 0");
   require(t.init_search_radius > 0, "tracker.init_search_radius", t.init_search_radius, "> 0");
   require(t.init_median_depth > 0 && std::isfinite(t.init_median_depth), "tracker.init_median_depth",
           t.init_median_depth, "finite and > 0");
@@ -73,6 +75,7 @@ void SystemConfig::validate() const {
           l.max_correction_ratio, "finite and > 0");
   require(l.essential_min_shared >= 1, "loop.essential_min_shared", l.essential_min_shared, ">= 1");
   require(fps > 0 && std::isfinite(fps), "fps", fps, "finite and > 0");
+  require(init_feature_factor >= 1 && init_feature_factor <= 8, "init_feature_factor", init_feature_factor, "in [1, 8]");
 }
 
 }  // namespace maskslam

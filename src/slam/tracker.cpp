@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -31,6 +32,7 @@ double Tracker::scale(int octave) const { return std::pow(map_.scale_factor(), o
 void Tracker::reset() {
   state_ = TrackingState::Initializing;
   init_reference_.reset();
+  init_expected_.clear();
   last_frame_.reset();
   velocity_.reset();
   initialization_frame_.reset();
@@ -131,9 +133,11 @@ void Tracker::keyframe_inserted(KeyFrameId id) {
 TrackResult Tracker::initialize(Frame& frame) {
   TrackResult result;
   const TrackerOptions& options = config_.tracker;
-  const auto restart_from = [&](const char* why) {
+  const auto restart_from = [&](const std::string& why) {
     if (frame.size() >= std::size_t(options.init_min_keypoints)) {
       init_reference_ = frame;
+      init_expected_.clear();
+      for (const cv::KeyPoint& kp : frame.keypoints) init_expected_.push_back(kp.pt);
     } else {
       init_reference_.reset();
     }
@@ -149,21 +153,22 @@ TrackResult Tracker::initialize(Frame& frame) {
   if (!init_reference_) return restart_from("waiting for a second frame");
 
   Frame& reference = *init_reference_;
-  std::vector<cv::Point2f> expected;
-  expected.reserve(reference.size());
-  for (const cv::KeyPoint& kp : reference.keypoints) expected.push_back(kp.pt);
   MatcherOptions match_options;
   match_options.max_distance = detail::kStrictDistance;
   match_options.ratio = 0.9f;
-  const std::vector<cv::DMatch> matches = match_in_window(reference.features(), expected, frame.features(), frame.grid,
-                                                          options.init_search_radius, match_options);
+  std::vector<cv::DMatch> matches = match_in_window(reference.features(), init_expected_, frame.features(), frame.grid,
+                                                    options.init_search_radius, match_options);
+  std::erase_if(matches, [&](const cv::DMatch& m) {
+    return reference.keypoints[std::size_t(m.queryIdx)].octave > options.init_max_octave ||
+           frame.keypoints[std::size_t(m.trainIdx)].octave > options.init_max_octave;
+  });
   if (matches.size() < std::size_t(options.init_min_matches)) {
-    const std::string why = "too few matches with the initialisation reference (" + std::to_string(matches.size()) +
-                            " of " + std::to_string(options.init_min_matches) + ")";
-    restart_from("");
-    result.reason = why;
-    return result;
+    return restart_from("too few matches with the initialisation reference (" + std::to_string(matches.size()) +
+                        " of " + std::to_string(options.init_min_matches) + ")");
   }
+  // The window follows each reference keypoint to where it was last matched (as ORB-SLAM does): around the
+  // reference position alone, a camera that keeps moving soon matches only repeated texture.
+  for (const cv::DMatch& m : matches) init_expected_[std::size_t(m.queryIdx)] = frame.keypoints[std::size_t(m.trainIdx)].pt;
 
   std::vector<Eigen::Vector2d> x1, x2;
   for (const cv::DMatch& m : matches) {
@@ -173,7 +178,24 @@ TrackResult Tracker::initialize(Frame& frame) {
   const TwoViewResult two_view =
       reconstruct_two_view(x1, x2, TwoViewOptions::for_camera(camera_, options.init_pixel_sigma));
   if (!two_view.success()) {
-    result.reason = std::string("two-view reconstruction: ") + to_string(two_view.status);
+    // The counts let a user tell a still camera (most matches still), repeated texture (few inliers) and a
+    // short baseline (little parallax) apart.
+    char counts[160];
+    std::snprintf(counts, sizeof counts, " (%zu matches, %.0f %% of them still, %d homography and %d fundamental inliers",
+                  matches.size(), 100.0 * two_view.still_share, two_view.inliers_homography,
+                  two_view.inliers_fundamental);
+    std::string why = std::string("two-view reconstruction: ") + to_string(two_view.status) + counts;
+    if (two_view.status == TwoViewStatus::LowParallax) {
+      char parallax[48];
+      std::snprintf(parallax, sizeof parallax, ", %.2f of %.2f degrees", two_view.parallax_deg,
+                    TwoViewOptions{}.min_parallax_deg);
+      why += parallax;
+    }
+    why += ")";
+    // Matches that fit no motion mean the reference went stale (or moving objects dominate): start again from
+    // this frame. Every other failure keeps the reference, so the baseline can grow.
+    if (two_view.status == TwoViewStatus::TooFewInliers) return restart_from(why);
+    result.reason = why;
     return result;
   }
 
@@ -200,7 +222,7 @@ TrackResult Tracker::initialize(Frame& frame) {
 
   const double median_depth = map_.median_depth(first);
   const int tracked_second = map_.keyframe(second).tracked_map_points();
-  if (median_depth == 0.0 || tracked_second < options.init_min_matches) {
+  if (median_depth == 0.0 || tracked_second < options.init_min_points) {
     map_.clear();
     lock.unlock();
     restart_from("");

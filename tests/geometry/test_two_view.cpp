@@ -243,12 +243,69 @@ TEST_CASE("reconstruct_two_view reports why it fails", "[two_view]") {
     REQUIRE(result.status == TwoViewStatus::TooFewMatches);
     REQUIRE_FALSE(result.success());
   }
-  SECTION("pure rotation has no parallax") {
+  SECTION("pure rotation has no parallax, and the status says the camera only rotates") {
     const Scene scene = make_scene(pose(0.02, -0.05, 0.01, 0, 0, 0), 200, false, 0.5, 0.0, 9);
     const auto result = maskslam::reconstruct_two_view(scene.x1, scene.x2, options);
     REQUIRE_FALSE(result.success());
+    REQUIRE(result.status == TwoViewStatus::Rotation);
     REQUIRE(std::isfinite(result.parallax_deg));
     REQUIRE(result.parallax_deg < 1.0);
+  }
+  SECTION("a still camera is told apart from a lack of triangulated points") {
+    // 0.05 rad of rotation with 1 cm of translation at 3-8 m: 25 px of motion, yet under 0.2 degrees of parallax.
+    const Scene turning = make_scene(pose(0.0, 0.05, 0.0, 0.01, 0, 0), 200, false, 0.5, 0.0, 12);
+    REQUIRE(maskslam::reconstruct_two_view(turning.x1, turning.x2, options).status == TwoViewStatus::Rotation);
+    const Scene still = make_scene(SE3d(), 200, false, 0.7, 0.0, 13);
+    const auto result = maskslam::reconstruct_two_view(still.x1, still.x2, options);
+    REQUIRE(result.status == TwoViewStatus::NoMotion);
+    REQUIRE(result.still_share > 0.95);
+  }
+  SECTION("a still camera watching a moving object builds nothing; far points do not stop a moving camera") {
+    // Points of an object that moves by kMotion before a still camera: the still rest of the view either
+    // decides (most of the view) or leaves no single motion that the matches agree on.
+    const auto object_moves = [](int in_20, unsigned seed) {
+      Scene scene = make_scene(SE3d(), 300, false, 0.5, 0.0, seed);
+      maskslam::test_support::GaussianNoise noise(0.5 / kFocal);
+      std::mt19937 rng(seed);
+      for (std::size_t i = 0; i < scene.x2.size(); ++i) {
+        const Eigen::Vector3d p2 = kMotion * scene.points[i];
+        if (int(i % 20) >= in_20 || p2.z() <= 0.5 || std::abs(p2.x() / p2.z()) > 0.64 || std::abs(p2.y() / p2.z()) > 0.48) {
+          continue;
+        }
+        scene.x2[i] = p2.hnormalized() + Eigen::Vector2d(noise(rng), noise(rng));
+      }
+      return scene;
+    };
+    const Scene small = object_moves(3, 15);
+    const auto small_result = maskslam::reconstruct_two_view(small.x1, small.x2, options);
+    CHECK(small_result.still_share >= options.still_share);
+    CHECK(small_result.status == TwoViewStatus::NoMotion);
+    for (int in_20 : {7, 11, 15}) {
+      const Scene large = object_moves(in_20, 14);
+      const auto large_result = maskslam::reconstruct_two_view(large.x1, large.x2, options);
+      CAPTURE(in_20, large_result.still_share, to_string(large_result.status));
+      CHECK(large_result.still_share > 0.3);
+      CHECK_FALSE(large_result.success());
+    }
+
+    // Two thirds of the matches from points at infinity, the camera moving by kMotion's translation only:
+    // they are far points of that motion, and the reconstruction stands.
+    Scene far = make_scene(pose(0, 0, 0, -0.6, 0.1, 0.15), 300, false, 0.5, 0.0, 17);
+    maskslam::test_support::GaussianNoise noise(0.5 / kFocal);
+    std::mt19937 rng(18);
+    for (std::size_t i = 0; i < far.x2.size(); i += 3) {
+      far.x2[i] = far.x1[i] + Eigen::Vector2d(noise(rng), noise(rng));
+      if (i + 1 < far.x2.size()) far.x2[i + 1] = far.x1[i + 1] + Eigen::Vector2d(noise(rng), noise(rng));
+    }
+    const auto moving = maskslam::reconstruct_two_view(far.x1, far.x2, options);
+    CHECK(moving.still_share > 0.6);
+    CHECK(moving.success());
+  }
+  SECTION("matches that fit no motion are too few inliers, not a triangulation failure") {
+    const Scene scene = make_scene(kMotion, 200, false, 0.5, 1.0, 15);
+    const auto result = maskslam::reconstruct_two_view(scene.x1, scene.x2, options);
+    REQUIRE(result.status == TwoViewStatus::TooFewInliers);
+    REQUIRE(std::max(result.inliers_homography, result.inliers_fundamental) < options.min_triangulated);
   }
   SECTION("collinear points") {
     std::vector<Eigen::Vector2d> x1, x2;

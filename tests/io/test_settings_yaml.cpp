@@ -190,3 +190,48 @@ TEST_CASE("Settings: missing or invalid keys name the key and the file", "[io][s
   CHECK_THROWS_AS(read_settings(fixture("no_such_file.yaml")), InputError);
   CHECK_THROWS_AS(write_settings("/nonexistent_dir/x.yaml", CameraSettings{}), InputError);
 }
+
+TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over the preset", "[io][settings]") {
+  const CameraSettings s = read_settings_from_string(kMinimal +
+                                                         "Camera.fps: 15\nORBextractor.nFeatures: 1500\n"
+                                                         "Tracker.initSearchRadius: 30\nTracker.initMinPoints: 60\n"
+                                                         "Tracker.localMapRadius: 2.5\nTracker.resetWhenLostBelowKeyframes: 0\n",
+                                                     "cam.yaml");
+  CHECK(s.tracker.init_search_radius == 30.0);
+  CHECK(s.tracker.init_min_points == 60);
+  CHECK(s.tracker.local_map_radius == 2.5);
+  CHECK(s.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK_FALSE(s.tracker.init_min_matches);
+  CHECK_FALSE(s.tracker.motion_model_radius);
+
+  SystemConfig preset;
+  preset.extractor.n_features = 2000;
+  preset.tracker.init_min_matches = 77;
+  const SystemConfig config = apply_settings(s, preset);
+  CHECK(config.fps == 15.0);
+  CHECK(config.extractor.n_features == 1500);
+  CHECK(config.tracker.init_search_radius == 30.0f);
+  CHECK(config.tracker.init_min_points == 60);
+  CHECK(config.tracker.local_map_radius == 2.5f);
+  CHECK(config.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK(config.tracker.init_min_matches == 77);  // unstated: the preset's
+  CHECK(config.tracker.motion_model_radius == preset.tracker.motion_model_radius);
+  CHECK_NOTHROW(config.validate());
+
+  const CameraSettings again = read_settings_from_string(settings_to_string(s), "again.yaml");
+  CHECK(again.tracker.init_search_radius == 30.0);
+  CHECK(again.tracker.init_min_points == 60);
+  CHECK(again.tracker.local_map_radius == 2.5);
+  CHECK(again.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK_FALSE(again.tracker.init_min_matches);
+
+  CHECK_THAT(error_of(kMinimal + "Tracker.initSearchRadius: 0\n"), Catch::Contains("Tracker.initSearchRadius must be positive"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.initMinMatches: 7\n"), Catch::Contains("Tracker.initMinMatches must be at least 8"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.initMinPoints: 3\n"), Catch::Contains("Tracker.initMinPoints must be at least 8"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.localMapRadius: -1\n"), Catch::Contains("Tracker.localMapRadius must be positive"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.minLocalMapInliers: 2.5\n"),
+             Catch::Contains("Tracker.minLocalMapInliers must be an integer"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.resetWhenLostBelowKeyframes: -1\n"),
+             Catch::Contains("Tracker.resetWhenLostBelowKeyframes must be at least 0"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.motionModelRadius: .inf\n"), Catch::Contains("Tracker.motionModelRadius must be finite"));
+}

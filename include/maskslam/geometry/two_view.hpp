@@ -14,6 +14,7 @@
 // Convention: x2^T F x1 = 0, x2 ~ H x1, and the motion is T_camera2_camera1 with |t| = 1.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -48,8 +49,16 @@ struct TwoViewOptions {
   double homography_ratio_threshold = 0.45;
   /// Parallax (degrees) of the 50th most parallactic point must reach this.
   double min_parallax_deg = 1.0;
-  /// The chosen motion must triangulate at least this many points.
+  /// The chosen motion must triangulate at least this many points, and its model must have as many inliers.
   int min_triangulated = 50;
+  /// A match is still when it moved by at most still_sigmas x sigma between the views. The camera counts as
+  /// still when at least still_share of the matches are: points at infinity do not move under translation
+  /// either, but the caller keeps its reference while the camera is still, so the baseline grows.
+  double still_sigmas = 3.0;
+  double still_share = 0.8;
+  /// A failed reconstruction is blamed on a rotation without translation when a rotation alone maps this share
+  /// of the model's inliers within the homography's inlier bound (no parallax: nothing can be triangulated).
+  double rotation_share = 0.9;
 
   /// Options whose sigma is pixel_sigma pixels of `camera` (divided by the mean focal length).
   static TwoViewOptions for_camera(const PinholeCamera& camera, double pixel_sigma = 1.0) {
@@ -63,7 +72,19 @@ struct TwoViewOptions {
 enum class TwoViewModel { Homography, Fundamental };
 
 /// Why two-view reconstruction did (not) produce a motion.
-enum class TwoViewStatus { Ok, TooFewMatches, NoModel, TooFewTriangulated, AmbiguousMotion, LowParallax };
+/// The statuses name what a user can act on: a still or only rotating camera needs to move sideways, too few
+/// inliers means the matches are mostly wrong (repeated texture, a stale reference, moving objects).
+enum class TwoViewStatus {
+  Ok,
+  TooFewMatches,
+  NoModel,
+  NoMotion,
+  TooFewInliers,
+  Rotation,
+  TooFewTriangulated,
+  AmbiguousMotion,
+  LowParallax
+};
 
 /// A short English explanation of a status, for logs and TrackResult.
 inline const char* to_string(TwoViewStatus status) {
@@ -71,6 +92,11 @@ inline const char* to_string(TwoViewStatus status) {
     case TwoViewStatus::Ok: return "ok";
     case TwoViewStatus::TooFewMatches: return "too few matches";
     case TwoViewStatus::NoModel: return "no homography or fundamental matrix fits the matches";
+    case TwoViewStatus::NoMotion: return "the camera does not move (most matches stayed in place): no parallax";
+    case TwoViewStatus::TooFewInliers:
+      return "too few matches agree with one motion (neither a homography nor a fundamental matrix has enough "
+             "inliers)";
+    case TwoViewStatus::Rotation: return "the camera only rotates: no parallax to triangulate from";
     case TwoViewStatus::TooFewTriangulated: return "too few points triangulate in front of both cameras";
     case TwoViewStatus::AmbiguousMotion: return "several motions explain the matches equally well";
     case TwoViewStatus::LowParallax: return "too little parallax";
@@ -87,6 +113,11 @@ struct TwoViewResult {
   double homography_ratio = 0.0;
   double score_homography = 0.0;
   double score_fundamental = 0.0;
+  /// Inlier matches of each model (0 where it did not fit).
+  int inliers_homography = 0;
+  int inliers_fundamental = 0;
+  /// Share of the matches that stayed within still_sigmas x sigma.
+  double still_share = 0.0;
   /// Maps camera-1 coordinates to camera-2 coordinates; |translation| = 1.
   SE3d T_camera2_camera1;
   /// One entry per match; meaningful where triangulated[i] is 1.
@@ -287,6 +318,40 @@ inline MotionCheck check_motion(const SE3d& T_camera2_camera1, std::span<const E
   return check;
 }
 
+struct RotationFit {
+  double share = 0.0;
+  double angle = 0.0;  // radians
+};
+
+// The least-squares rotation between the selected matches' bearings (Kabsch), and the share of them it maps
+// within the homography's inlier bound in both directions: 1 for a camera that turns on the spot.
+inline RotationFit fit_rotation(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
+                                const std::vector<char>& selected, double sigma) {
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    if (!selected[i]) continue;
+    covariance += x2[i].homogeneous().normalized() * x1[i].homogeneous().normalized().transpose();
+    ++n;
+  }
+  if (n == 0) return {};
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+  const double bound_sq = kChiSquare2Dof * sigma * sigma;
+  int explained = 0;
+  for (std::size_t i = 0; i < x1.size(); ++i) {
+    if (!selected[i]) continue;
+    const Eigen::Vector3d forward = R * x1[i].homogeneous();
+    const Eigen::Vector3d backward = R.transpose() * x2[i].homogeneous();
+    if (!(forward.z() > 0) || !(backward.z() > 0)) continue;
+    explained += (forward.hnormalized() - x2[i]).squaredNorm() <= bound_sq &&
+                 (backward.hnormalized() - x1[i]).squaredNorm() <= bound_sq;
+  }
+  return {double(explained) / double(n), Eigen::AngleAxisd(R).angle()};
+}
+
 }  // namespace detail
 
 /// Normalized 8-point fundamental matrix (x2^T F x1 = 0, rank 2, unit Frobenius norm) from >= 8 matches
@@ -461,16 +526,46 @@ inline TwoViewResult reconstruct_two_view(std::span<const Eigen::Vector2d> x1, s
   TwoViewResult result;
   if (x1.size() < 8) return result;
 
+  const double still_bound_sq = options.still_sigmas * options.still_sigmas * options.sigma * options.sigma;
+  std::size_t still = 0;
+  for (std::size_t i = 0; i < x1.size(); ++i) still += (x2[i] - x1[i]).squaredNorm() <= still_bound_sq;
+  result.still_share = double(still) / double(x1.size());
+  if (result.still_share >= options.still_share) {
+    result.status = TwoViewStatus::NoMotion;
+    return result;
+  }
+
   const auto H = homography_ransac(x1, x2, options.sigma, options.ransac);
   const auto F = fundamental_ransac(x1, x2, options.sigma, options.ransac);
   result.score_homography = H.success ? H.score : 0.0;
   result.score_fundamental = F.success ? F.score : 0.0;
+  result.inliers_homography = H.success ? H.num_inliers : 0;
+  result.inliers_fundamental = F.success ? F.num_inliers : 0;
   const double total = result.score_homography + result.score_fundamental;
   if (!(total > 0)) {
     result.status = TwoViewStatus::NoModel;
     return result;
   }
   result.homography_ratio = result.score_homography / total;
+  if (std::max(result.inliers_homography, result.inliers_fundamental) < options.min_triangulated) {
+    result.status = TwoViewStatus::TooFewInliers;
+    return result;
+  }
+  // A failure that a rotation alone explains has one cause the user can fix: the camera must translate.
+  const auto judge_cause = [&] {
+    if (result.status == TwoViewStatus::Ok) return;
+    // Over the inliers of either model: a rotation must explain the matches that moved with parallax too,
+    // not only the far or still ones a homography fits.
+    std::vector<char> either(x1.size(), 0);
+    for (std::size_t i = 0; i < x1.size(); ++i) {
+      either[i] = (H.success && H.inliers[i]) || (F.success && F.inliers[i]);
+    }
+    const detail::RotationFit rotation = detail::fit_rotation(x1, x2, either, options.sigma);
+    if (rotation.share < options.rotation_share) return;
+    // Turning by less than a still match may move is not turning: the still part of the view decided.
+    const bool turned = rotation.angle > options.still_sigmas * options.sigma;
+    result.status = turned ? TwoViewStatus::Rotation : TwoViewStatus::NoMotion;
+  };
 
   const auto accept = [&](const SE3d& motion, detail::MotionCheck& check) {
     result.status = TwoViewStatus::Ok;
@@ -487,6 +582,7 @@ inline TwoViewResult reconstruct_two_view(std::span<const Eigen::Vector2d> x1, s
     const std::vector<HomographyMotion> motions = decompose_homography(H.model);
     if (motions.empty()) {
       result.status = TwoViewStatus::AmbiguousMotion;
+      judge_cause();
       return result;
     }
     // Solutions are ranked by points triangulated with parallax rather than by ORB-SLAM's count, which also
@@ -516,6 +612,7 @@ inline TwoViewResult reconstruct_two_view(std::span<const Eigen::Vector2d> x1, s
     } else {
       accept(motions[static_cast<std::size_t>(best)].T_camera2_camera1, checks[static_cast<std::size_t>(best)]);
     }
+    judge_cause();
     return result;
   }
 
@@ -543,6 +640,7 @@ inline TwoViewResult reconstruct_two_view(std::span<const Eigen::Vector2d> x1, s
   } else {
     accept(motions[static_cast<std::size_t>(best)], checks[static_cast<std::size_t>(best)]);
   }
+  judge_cause();
   return result;
 }
 

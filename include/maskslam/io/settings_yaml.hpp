@@ -18,6 +18,7 @@
 //   ORBextractor.nLevels: 8
 //   ORBextractor.iniThFAST: 20
 //   ORBextractor.minThFAST: 7
+//   Tracker.initSearchRadius: 100  # Tracker.*: maskslam's own, optional (TrackerOptions; ORB-SLAM has none)
 //
 // fx fy cx cy are required; every other camera key falls back to the default below. A missing required key, a
 // value of the wrong type or out of range, and an unsupported Camera.type throw InputError naming the key
@@ -27,6 +28,7 @@
 #include <string>
 
 #include "maskslam/geometry/camera.hpp"
+#include "maskslam/slam/system_config.hpp"
 
 namespace maskslam {
 
@@ -42,6 +44,18 @@ struct OrbSettings {
   std::optional<int> mask_support_radius;
 };
 
+/// Tracker options the file states, under maskslam's own Tracker.* keys (the TrackerOptions member of the
+/// same name in camelCase: Tracker.initSearchRadius is init_search_radius). Absent ones are empty.
+struct TrackerSettings {
+  std::optional<double> init_search_radius;
+  std::optional<int> init_min_matches;
+  std::optional<int> init_min_points;
+  std::optional<double> motion_model_radius;
+  std::optional<double> local_map_radius;
+  std::optional<int> min_local_map_inliers;
+  std::optional<int> reset_when_lost_below_keyframes;
+};
+
 /// A camera and how to read its images. camera.width and camera.height are 0 when the file does not
 /// state them; the first image then decides.
 struct CameraSettings {
@@ -49,7 +63,12 @@ struct CameraSettings {
   double fps = 30;
   bool rgb = true;
   OrbSettings orb;
+  TrackerSettings tracker;
 };
+
+/// The preset with what the file states laid over it: fps, the ORBextractor.* and Tracker.* keys. The SLAM
+/// programs and a library user who follows the README get the same configuration from the same file.
+SystemConfig apply_settings(const CameraSettings& settings, SystemConfig preset);
 
 /// Reads an ORB-SLAM2/ORB-SLAM3 settings file.
 CameraSettings read_settings(const std::string& path);

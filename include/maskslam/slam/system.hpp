@@ -87,6 +87,7 @@ class System {
         rejector_(std::move(rejector)),
         backend_(std::move(backend)),
         extractor_(config.extractor),
+        init_extractor_(initialisation_extractor(config)),
         vocabulary_(Vocabulary::load(config.vocabulary_path.empty() ? default_vocabulary_path() : config.vocabulary_path)),
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
         tracker_(map_, camera_, config_, BackendRef(backend_)),
@@ -117,12 +118,13 @@ class System {
     OrbFeatures features;
     double segmentation_ms = 0.0;
     double extraction_ms = 0.0;
+    OrbExtractor& extractor = tracker_.state() == TrackingState::Initializing ? init_extractor_ : extractor_;
     if (config_.deterministic) {
       auto t = std::chrono::steady_clock::now();
       mask = segmenter_.segment(input);
       segmentation_ms = detail::milliseconds_since(t);
       t = std::chrono::steady_clock::now();
-      features = extractor_.extract(image, extraction_mask(mask));
+      features = extractor.extract(image, extraction_mask(mask));
       extraction_ms = detail::milliseconds_since(t);
     } else {
       auto segmentation = std::async(std::launch::async, [&] {
@@ -131,11 +133,11 @@ class System {
         return std::make_pair(m, detail::milliseconds_since(t));
       });
       auto t = std::chrono::steady_clock::now();
-      const OrbDetection detection = extractor_.detect(image);
+      const OrbDetection detection = extractor.detect(image);
       extraction_ms = detail::milliseconds_since(t);
       std::tie(mask, segmentation_ms) = segmentation.get();
       t = std::chrono::steady_clock::now();
-      features = extractor_.extract(detection, extraction_mask(mask));
+      features = extractor.extract(detection, extraction_mask(mask));
       extraction_ms += detail::milliseconds_since(t);
     }
 
@@ -230,6 +232,11 @@ class System {
     config.validate();
     return config;
   }
+  static OrbExtractorOptions initialisation_extractor(const SystemConfig& config) {
+    OrbExtractorOptions options = config.extractor;
+    options.n_features *= config.init_feature_factor;
+    return options;
+  }
 
   cv::Mat extraction_mask(const cv::Mat& mask) const {
     if constexpr (ProvidesExtractionMask<R>) {
@@ -283,6 +290,7 @@ class System {
   R rejector_;
   B backend_;
   OrbExtractor extractor_;
+  OrbExtractor init_extractor_;
   Vocabulary vocabulary_;
   Map map_;
   Tracker tracker_;

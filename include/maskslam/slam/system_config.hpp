@@ -12,8 +12,16 @@ struct TrackerOptions {
   /// Initialisation needs at least this many keypoints in both frames and window matches between them.
   int init_min_keypoints = 100;
   int init_min_matches = 100;
-  /// Radius (pixels) of the initialisation window search around each keypoint's reference position.
+  /// ... and keeps the two-view map when the second keyframe still tracks this many points after bundle
+  /// adjustment (ORB-SLAM3's monocular floor; ORB-SLAM2 asks 100, but extracts twice the features to initialise).
+  int init_min_points = 50;
+  /// Radius (pixels) of the initialisation window search around where each reference keypoint was last matched.
   float init_search_radius = 100.0f;
+  /// Only keypoints of pyramid levels up to this one take part in initialisation. The two-view model scores
+  /// assume init_pixel_sigma at every match, and a keypoint's position noise grows with its level's scale
+  /// (1.44 at level 2, 3.6 at level 7). ORB-SLAM uses level 0 alone; on the real samples' tuning half
+  /// (tests/data/real, docs/slam.md) that left too few matches on a white table, and all levels too much noise.
+  int init_max_octave = 2;
   /// After initialisation the median scene depth of the first keyframe is scaled to this (map units).
   double init_median_depth = 1.0;
   /// Keypoint noise (pixels at level 0) assumed by the two-view model scores.
@@ -121,6 +129,9 @@ struct SystemConfig {
   LoopClosingOptions loop;
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
+  /// While initialising, extract this many times extractor.n_features, as ORB-SLAM2 does: initialisation
+  /// uses the finest level only (TrackerOptions::init_max_octave), which holds about a fifth of them.
+  int init_feature_factor = 2;
   /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area and
   /// corners that a masked object's rim makes are dropped (OrbExtractorOptions::mask_support_radius). Off,
   /// the extractor spends it on the whole image as ORB-SLAM does, and only the rejector's rule applies.

@@ -82,6 +82,8 @@ class Tracker {
 
   TrackingState state_ = TrackingState::Initializing;
   std::optional<Frame> init_reference_;
+  /// Where each reference keypoint was last matched: the centre of its initialisation search window.
+  std::vector<cv::Point2f> init_expected_;
   std::optional<Frame> last_frame_;
   std::optional<SE3d> velocity_;  // T_current_last of the last two tracked frames
   KeyFrameId reference_keyframe_ = 0;
