@@ -177,3 +177,68 @@ TEST_CASE("PinholeCamera::validate names the bad value", "[camera]") {
   camera.height = 0;
   REQUIRE_THROWS_WITH(camera.validate(), Catch::Contains("height = 0"));
 }
+
+TEST_CASE("intrinsics_warnings flags calibrations that make no sense for the image size", "[camera]") {
+  // TUM fr1 at 640x480 (62 degrees across) and a 1280x720 camera with fx 900 (71 degrees) are plausible.
+  CHECK(maskslam::intrinsics_warnings(tum_fr1()).empty());
+  PinholeCamera pool;
+  pool.fx = pool.fy = 900;
+  pool.cx = 640;
+  pool.cy = 360;
+  pool.width = 1280;
+  pool.height = 720;
+  CHECK(maskslam::intrinsics_warnings(pool).empty());
+
+  // fx 12572 for 1280 pixels is 5.8 degrees across: a focal length for another resolution or unit.
+  PinholeCamera narrow = pool;
+  narrow.fx = narrow.fy = 12572;
+  std::vector<std::string> warnings = maskslam::intrinsics_warnings(narrow);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Catch::Contains("fx = 12572") && Catch::Contains("field of view of 5.82846 degrees") &&
+                              Catch::Contains("(fx 55.9927-7315.23)"));
+  for (const double fx : {1e-300, 1e300}) {
+    PinholeCamera absurd = pool;
+    absurd.fx = absurd.fy = fx;
+    warnings = maskslam::intrinsics_warnings(absurd);
+    REQUIRE(warnings.size() == 1);
+    CHECK_THAT(warnings[0], Catch::Contains(fx < 1 ? "view of 180 degrees" : "view of 7.33386e-296 degrees"));
+  }
+  // Near the plausible range's ends: fx 57 and 7300 for 1280 pixels (169.8 and 10.02 degrees) pass, 55 and
+  // 7400 (170.2 and 9.89 degrees) do not.
+  for (const double fx : {57.0, 7300.0}) {
+    narrow.fx = narrow.fy = fx;
+    CHECK(maskslam::intrinsics_warnings(narrow).empty());
+  }
+  for (const double fx : {55.0, 7400.0}) {
+    narrow.fx = narrow.fy = fx;
+    CHECK(maskslam::intrinsics_warnings(narrow).size() == 1);
+  }
+
+  PinholeCamera stretched = pool;
+  stretched.fy = 400;  // fx / fy = 2.25
+  warnings = maskslam::intrinsics_warnings(stretched);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Catch::Contains("fx / fy = 2.25"));
+  stretched.fy = 460;  // 1.96: plausible
+  CHECK(maskslam::intrinsics_warnings(stretched).empty());
+
+  // A principal point past the image's edge, as a calibration of a larger image gives; the edge itself passes.
+  PinholeCamera off_centre = pool;
+  off_centre.cx = 1280.5;
+  off_centre.cy = 720;
+  warnings = maskslam::intrinsics_warnings(off_centre);
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Catch::Contains("(1280.5, 720) lies outside the 1280x720 image"));
+  off_centre.cx = 1280;
+  CHECK(maskslam::intrinsics_warnings(off_centre).empty());
+  off_centre.cy = -0.5;
+  CHECK(maskslam::intrinsics_warnings(off_centre).size() == 1);
+
+  // Every problem at once is one sentence each; an invalid camera is an error, not a warning.
+  PinholeCamera everything = pool;
+  everything.fx = 1e6;
+  everything.cx = -10;
+  CHECK(maskslam::intrinsics_warnings(everything).size() == 3);
+  everything.fx = 0;
+  CHECK_THROWS_AS(maskslam::intrinsics_warnings(everything), maskslam::InputError);
+}

@@ -14,7 +14,9 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <sstream>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include "maskslam/error.hpp"
 
@@ -150,5 +152,46 @@ struct PinholeCamera {
     return uv.x() >= border && uv.y() >= border && uv.x() < width - border && uv.y() < height - border;
   }
 };
+
+/// Plausible horizontal fields of view (degrees) and fx / fy ratios. A calibration outside them is legal
+/// but almost surely a mistake (a focal length in the wrong unit, for the wrong resolution, swapped axes).
+inline constexpr double kMinPlausibleFovDegrees = 10.0;
+inline constexpr double kMaxPlausibleFovDegrees = 170.0;
+inline constexpr double kMinPlausibleAspect = 0.5;
+inline constexpr double kMaxPlausibleAspect = 2.0;
+
+/// What makes no sense in a valid camera (PinholeCamera::validate passes) for its image size, one sentence
+/// per problem: a horizontal field of view 2 atan(width / (2 fx)) outside [kMinPlausibleFovDegrees,
+/// kMaxPlausibleFovDegrees], fx / fy outside [kMinPlausibleAspect, kMaxPlausibleAspect], a principal point
+/// outside [0, width] x [0, height]. Empty for a plausible camera. Throws what validate() throws.
+inline std::vector<std::string> intrinsics_warnings(const PinholeCamera& camera) {
+  camera.validate();
+  std::vector<std::string> warnings;
+  const auto say = [&](auto... parts) {
+    std::ostringstream message;
+    message.precision(6);
+    (message << ... << parts);
+    warnings.push_back(message.str());
+  };
+  const double degrees = 180.0 / std::numbers::pi;
+  const double fov = 2.0 * std::atan(camera.width / (2.0 * camera.fx)) * degrees;
+  if (!(fov >= kMinPlausibleFovDegrees && fov <= kMaxPlausibleFovDegrees)) {
+    const double fx_low = camera.width / (2.0 * std::tan(kMaxPlausibleFovDegrees / 2.0 / degrees));
+    const double fx_high = camera.width / (2.0 * std::tan(kMinPlausibleFovDegrees / 2.0 / degrees));
+    say("fx = ", camera.fx, " gives a horizontal field of view of ", fov, " degrees for an image ", camera.width,
+        " pixels wide; plausible is ", kMinPlausibleFovDegrees, "-", kMaxPlausibleFovDegrees, " degrees (fx ",
+        fx_low, "-", fx_high, "): is fx in pixels of this resolution?");
+  }
+  const double aspect = camera.fx / camera.fy;
+  if (!(aspect >= kMinPlausibleAspect && aspect <= kMaxPlausibleAspect)) {
+    say("fx / fy = ", aspect, " (fx = ", camera.fx, ", fy = ", camera.fy, "); plausible is ", kMinPlausibleAspect,
+        "-", kMaxPlausibleAspect, " (pixels are nearly square)");
+  }
+  if (!(camera.cx >= 0 && camera.cx <= camera.width && camera.cy >= 0 && camera.cy <= camera.height)) {
+    say("the principal point (", camera.cx, ", ", camera.cy, ") lies outside the ", camera.width, "x", camera.height,
+        " image");
+  }
+  return warnings;
+}
 
 }  // namespace maskslam
