@@ -219,22 +219,37 @@ std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, double scale,
   return cells;
 }
 
+// A level's corners left for the quadtree, and the count of its ini_th_fast corners with and without the mask.
+struct LevelCorners {
+  std::vector<cv::KeyPoint> unmasked;
+  int detected = 0;
+  int masked = 0;
+};
+
 // The level's unmasked corners, cell by cell: those found at ini_th_fast, or, in a cell where the mask leaves
-// none of them, those found at min_th_fast.
-std::vector<cv::KeyPoint> unmasked_corners(const cv::Mat& level, const std::vector<OrbDetection::Cell>& cells,
-                                           double scale, const MaskIndex& mask, const OrbExtractorOptions& options) {
-  std::vector<cv::KeyPoint> out;
+// none of them, those found at min_th_fast. A covered cell that detect() skipped is searched here only to
+// count its corners, so that the counts do not depend on whether detect() saw the mask.
+LevelCorners unmasked_corners(const cv::Mat& level, const std::vector<OrbDetection::Cell>& cells, double scale,
+                              const MaskIndex& mask, const OrbExtractorOptions& options) {
+  LevelCorners out;
   const auto append_unmasked = [&](const std::vector<cv::KeyPoint>& corners) {
-    const std::size_t before = out.size();
+    const std::size_t before = out.unmasked.size();
     for (const cv::KeyPoint& corner : corners) {
-      if (!mask.masked_near(corner.pt, scale, options.mask_support_radius)) out.push_back(corner);
+      if (!mask.masked_near(corner.pt, scale, options.mask_support_radius)) out.unmasked.push_back(corner);
     }
-    return out.size() - before;
+    return out.unmasked.size() - before;
   };
   for (const OrbDetection::Cell& cell : cells) {
-    if (covered(mask, cell, scale)) continue;
-    const std::size_t appended =
-        cell.searched ? append_unmasked(cell.corners) : append_unmasked(fast_in_cell(level, cell, options.ini_th_fast));
+    std::vector<cv::KeyPoint> searched_here;
+    if (!cell.searched) searched_here = fast_in_cell(level, cell, options.ini_th_fast);
+    const std::vector<cv::KeyPoint>& found = cell.searched ? cell.corners : searched_here;
+    out.detected += static_cast<int>(found.size());
+    if (covered(mask, cell, scale)) {
+      out.masked += static_cast<int>(found.size());
+      continue;
+    }
+    const std::size_t appended = append_unmasked(found);
+    out.masked += static_cast<int>(found.size() - appended);
     if (appended == 0) append_unmasked(fast_in_cell(level, cell, options.min_th_fast));
   }
   return out;
@@ -526,17 +541,23 @@ OrbFeatures OrbExtractor::extract(const OrbDetection& detection, const cv::Mat& 
   check_mask(mask, detection.image_size);
   OrbFeatures features;
   const MaskIndex mask_index(mask);
-  if (mask_index.fully_masked(0, 0, detection.image_size.width, detection.image_size.height)) return features;
   const std::vector<cv::Mat>& pyramid = detection.pyramid;
 
-  std::vector<std::vector<cv::KeyPoint>> corners(n_levels);
+  std::vector<LevelCorners> level_corners(n_levels);
   for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
     if (!pyramid[level].empty()) {
-      corners[level] = unmasked_corners(pyramid[level], detection.cells[level], scales_[level], mask_index, options_);
+      level_corners[level] =
+          unmasked_corners(pyramid[level], detection.cells[level], scales_[level], mask_index, options_);
     }
   });
+  std::vector<std::vector<cv::KeyPoint>> corners(n_levels);
   std::vector<int> capacity(n_levels);
-  for (std::size_t level = 0; level < n_levels; ++level) capacity[level] = static_cast<int>(corners[level].size());
+  for (std::size_t level = 0; level < n_levels; ++level) {
+    corners[level] = std::move(level_corners[level].unmasked);
+    capacity[level] = static_cast<int>(corners[level].size());
+    features.corners_detected += level_corners[level].detected;
+    features.corners_masked += level_corners[level].masked;
+  }
   const std::vector<int> budget = level_budgets(options_.n_features, options_.scale_factor, capacity);
 
   std::vector<std::vector<cv::KeyPoint>> level_keypoints(n_levels);

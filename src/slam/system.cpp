@@ -30,6 +30,8 @@ Frame build_frame(const cv::Mat& image, const OrbFeatures& features, const std::
   frame.timestamp = timestamp;
   frame.image_size = image.size();
   frame.extracted = int(features.keypoints.size());
+  frame.corners_detected = features.corners_detected;
+  frame.corners_masked = features.corners_masked;
   for (std::size_t i = 0; i < features.keypoints.size(); ++i) {
     if (i < keep.size() && !keep[i]) {
       ++frame.rejected;

@@ -244,6 +244,59 @@ TEST_CASE("Corners that a masked thing's rim makes are dropped, not only those o
                   InputError);
 }
 
+TEST_CASE("OrbExtractor counts the corners the mask removed", "[orb]") {
+  // Radius 0: a corner is masked when the level-0 pixel it rounds to is, so two complementary masks split
+  // the corners between them exactly.
+  const OrbExtractor by_pixel(with([](OrbExtractorOptions& o) { o.mask_support_radius = 0; }));
+  const cv::Mat image = vga_texture();
+  const maskslam::OrbDetection detection = by_pixel.detect(image);
+  int detected = 0;
+  int on_left = 0;
+  for (std::size_t level = 0; level < detection.cells.size(); ++level) {
+    const auto scale = static_cast<float>(by_pixel.scale(static_cast<int>(level)));
+    for (const maskslam::OrbDetection::Cell& cell : detection.cells[level]) {
+      detected += static_cast<int>(cell.corners.size());
+      for (const cv::KeyPoint& corner : cell.corners) on_left += cvRound(corner.pt.x * scale) < 320;
+    }
+  }
+  REQUIRE(detected > 5000);
+  cv::Mat left(kVga, CV_8UC1, cv::Scalar(0));
+  left(cv::Rect(0, 0, 320, 480)).setTo(255);
+  const cv::Mat right = 255 - left;
+
+  const OrbFeatures unmasked = by_pixel.extract(detection);
+  CHECK(unmasked.corners_detected == detected);
+  CHECK(unmasked.corners_masked == 0);
+  const OrbFeatures without_left = by_pixel.extract(detection, left);
+  const OrbFeatures without_right = by_pixel.extract(detection, right);
+  INFO(detected << " corners, " << on_left << " on the left half");
+  CHECK(without_left.corners_detected == detected);
+  CHECK(without_left.corners_masked == on_left);
+  CHECK(without_right.corners_masked == detected - on_left);
+  CHECK(on_left > detected / 4);
+  CHECK(on_left < 3 * detected / 4);
+  // The budget moves to the other half: the count tells what the mask cost, the keypoints do not.
+  CHECK(unmasked.keypoints.size() == 1000);
+  CHECK(without_left.keypoints.size() >= 950);
+
+  // The same counts whether or not detect() saw the mask (it skips the cells the mask covers).
+  const OrbFeatures masked_throughout = by_pixel.extract(image, left);
+  CHECK(masked_throughout.corners_detected == detected);
+  CHECK(masked_throughout.corners_masked == on_left);
+  const OrbFeatures everything_masked = by_pixel.extract(image, cv::Mat(kVga, CV_8UC1, cv::Scalar(255)));
+  CHECK(everything_masked.keypoints.empty());
+  CHECK(everything_masked.corners_masked == detected);
+
+  // A support radius also removes the corners whose FAST ring reaches the mask: those along the seam count
+  // for both halves.
+  const OrbExtractor by_ring;
+  const OrbFeatures ring_left = by_ring.extract(image, left);
+  const OrbFeatures ring_right = by_ring.extract(image, right);
+  CHECK(ring_left.corners_detected == detected);
+  CHECK(ring_left.corners_masked > on_left);
+  CHECK(ring_left.corners_masked + ring_right.corners_masked > detected);
+}
+
 TEST_CASE("A detection finished with the mask gives the features of masked extraction", "[orb]") {
   const OrbExtractor extractor;
   cv::Mat image = vga_texture();

@@ -37,6 +37,11 @@ struct OrbFeatures {
   std::vector<cv::KeyPoint> keypoints;
   /// CV_8UC1, keypoints.size() rows of kOrbDescriptorBytes; empty when there are no keypoints.
   cv::Mat descriptors;
+  /// FAST corners found at ini_th_fast over all levels, and how many of them the mask removed (in a cell it
+  /// covers, or with a masked pixel within mask_support_radius), whether or not detect() saw the mask: what
+  /// the mask cost before the budget went elsewhere. Corners found again at min_th_fast are not counted.
+  int corners_detected = 0;
+  int corners_masked = 0;
 };
 
 /// ORB-SLAM2's feature budget for road scenes (its KITTI settings); n_features' default, 1000, is its budget

@@ -35,6 +35,9 @@ struct Frame {
   /// Keypoints the extractor returned, and how many of them the rejector dropped.
   int extracted = 0;
   int rejected = 0;
+  /// OrbFeatures::corners_detected and corners_masked: what the mask removed inside the extractor.
+  int corners_detected = 0;
+  int corners_masked = 0;
 
   std::size_t size() const { return keypoints.size(); }
   FeatureView features() const { return FeatureView(keypoints, descriptors); }

@@ -151,6 +151,8 @@ class System {
     Frame frame = detail::build_frame(image, features, keep, camera_, frame_index_++, timestamp);
     previous_features_ = std::move(features);
     TrackResult result = tracker_.track(frame, mapper_idle());
+    result.corners_detected = frame.corners_detected;
+    result.corners_masked = frame.corners_masked;
     if (result.keyframe_deferred) {
       std::lock_guard lock(queue_mutex_);
       refinement_stop_.request_stop();

@@ -27,6 +27,10 @@ struct TrackResult {
   std::string reason;
   int keypoints_extracted = 0;
   int keypoints_rejected = 0;
+  /// FAST corners the extractor found and how many of them the extraction mask removed before choosing
+  /// keypoints (OrbFeatures::corners_detected, corners_masked); 0 masked when the mask goes to the rejector.
+  int corners_detected = 0;
+  int corners_masked = 0;
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
   /// The local map the frame was tracked against (0 when it got no pose to search from): its keyframes, at
