@@ -299,9 +299,13 @@ void Map::update_normal_and_depth(MapPointId point_id) {
 
 double Map::median_depth(KeyFrameId keyframe_id) const {
   const KeyFrame& kf = keyframe(keyframe_id);
+  return median_depth(kf.T_camera_world, kf.map_points);
+}
+
+double Map::median_depth(const SE3d& T_camera_world, const std::vector<MapPointId>& points) const {
   std::vector<double> depths;
-  for (MapPointId point_id : kf.map_points) {
-    if (point_id != kNoMapPoint && has_point(point_id)) depths.push_back((kf.T_camera_world * point(point_id).position_world).z());
+  for (MapPointId point_id : points) {
+    if (point_id != kNoMapPoint && has_point(point_id)) depths.push_back((T_camera_world * point(point_id).position_world).z());
   }
   if (depths.empty()) return 0.0;
   std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());

@@ -214,6 +214,26 @@ TEST_CASE("A keyframe's geometry scale follows the change of depth a correction 
   CHECK(map.keyframe(a).geometry_scale == Approx(0.75));
 }
 
+TEST_CASE("The median depth of a frame's points skips those the map no longer holds", "[map]") {
+  Map map;
+  const KeyFrameId a = map.add_keyframe(make_keyframe(10, {0, 0, 0}));
+  std::vector<MapPointId> points;
+  for (int i = 0; i < 5; ++i) {
+    points.push_back(map.add_map_point(Eigen::Vector3d(0.1 * i, 0, 2 + i), a));  // depths 2..6 from a
+    map.add_observation(points.back(), a, i);
+  }
+  // A camera half a metre ahead of a, and two more slots: an unmatched keypoint and a point erased since.
+  const SE3d ahead(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -0.5));
+  std::vector<MapPointId> seen = points;
+  seen.push_back(kNoMapPoint);
+  CHECK(map.median_depth(ahead, seen) == 3.5);
+  map.erase_map_point(points[0]);
+  map.erase_map_point(points[1]);
+  CHECK(map.median_depth(ahead, seen) == 4.5);  // depths 3.5, 4.5, 5.5 left
+  CHECK(map.median_depth(a) == 5.0);
+  CHECK(map.median_depth(ahead, {kNoMapPoint, points[0]}) == 0.0);
+}
+
 TEST_CASE("Map rejects inconsistent input with InputError", "[map]") {
   Map map;
   KeyFrame kf = make_keyframe(3, {0, 0, 0});

@@ -46,6 +46,14 @@ struct Frame {
     for (std::size_t i = 0; i < map_points.size(); ++i) n += map_points[i] != kNoMapPoint && !outlier[i];
     return n;
   }
+  /// The map points of the matches the pose optimisation kept.
+  std::vector<MapPointId> inlier_points() const {
+    std::vector<MapPointId> points;
+    for (std::size_t i = 0; i < map_points.size(); ++i) {
+      if (map_points[i] != kNoMapPoint && !outlier[i]) points.push_back(map_points[i]);
+    }
+    return points;
+  }
 };
 
 /// The keyframe a frame becomes: its keypoints and pose; map_points are registered by Map::add_keyframe.

@@ -68,6 +68,9 @@ class Map {
   void update_normal_and_depth(MapPointId point);
   /// Median depth (camera z, map units) of the points the keyframe observes; 0 when it observes none.
   double median_depth(KeyFrameId keyframe) const;
+  /// Median depth in a camera at T_camera_world of those `points` the map still holds (kNoMapPoint and
+  /// erased ids are skipped); 0 when none is left.
+  double median_depth(const SE3d& T_camera_world, const std::vector<MapPointId>& points) const;
   /// median_depth of every keyframe, taken before a correction for follow_scale_change.
   std::map<KeyFrameId, double> median_depths() const;
   /// After a correction that moved keyframes and points (a loop correction, a global bundle adjustment):

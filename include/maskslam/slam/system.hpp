@@ -17,6 +17,7 @@
 /// keyframe after the other, a closed loop's global bundle adjustment on a third (merged when it is done),
 /// and segmentation beside feature extraction.
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -93,7 +94,10 @@ class System {
         mapper_(map_, camera_, config_.mapper, BackendRef(backend_)),
         loop_closer_(map_, camera_, config_.loop, BackendRef(backend_), !config_.deterministic) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
-    loop_closer_.set_correction_callback([this](const Map& map) { tracker_.follow_map(map); });
+    loop_closer_.set_correction_callback([this](const Map& map) {
+      tracker_.follow_map(map);
+      ++map_corrections_;
+    });
     if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
   }
 
@@ -153,6 +157,10 @@ class System {
     TrackResult result = tracker_.track(frame, mapper_idle());
     result.corners_detected = frame.corners_detected;
     result.corners_masked = frame.corners_masked;
+    if (result.state == TrackingState::Ok) {
+      std::lock_guard lock(map_.mutex());
+      result.median_depth = map_.median_depth(frame.T_camera_world, frame.inlier_points());
+    }
     if (result.keyframe_deferred) {
       std::lock_guard lock(queue_mutex_);
       refinement_stop_.request_stop();
@@ -180,6 +188,7 @@ class System {
     }
     result.segmentation_ms = segmentation_ms;
     result.extraction_ms = extraction_ms;
+    result.map_corrections = map_corrections_;
     result.total_ms = detail::milliseconds_since(start);
     return result;
   }
@@ -294,6 +303,8 @@ class System {
   std::optional<double> previous_timestamp_;
   std::uint64_t frame_index_ = 0;
   bool finished_ = false;
+  /// Loop corrections (and merged global BAs) applied so far; the loop closer's thread adds to it.
+  std::atomic<int> map_corrections_ = 0;
 
   std::thread worker_;
   std::mutex queue_mutex_;

@@ -33,6 +33,9 @@ struct TrackResult {
   int corners_masked = 0;
   /// Map points matched in this frame that survived the pose optimisation.
   int tracked_points = 0;
+  /// State Ok: the median depth (camera z, map units) of those points, the scale that the frame's motion
+  /// is measured against when a run is checked for drift; 0 otherwise.
+  double median_depth = 0.0;
   /// The local map the frame was tracked against (0 when it got no pose to search from): its keyframes, at
   /// most Tracker::kMaxLocalKeyframes, and the map points outside the frame's matches that projected into its
   /// view. A frame's tracking cost follows these two more than the size of the map (docs/performance.md).
@@ -45,6 +48,10 @@ struct TrackResult {
   /// Loop closing, run inline (deterministic mode only), closed a loop at this frame's keyframe; the threaded
   /// mapper's loops are in System::loop_closer().closures().
   bool loop_closed = false;
+  /// How many times loop closing had moved the map (a loop correction, the merge of its global bundle
+  /// adjustment) when the call returned. Poses of two frames with different counts may lie in differently
+  /// corrected maps, so the motion between them is not the camera's.
+  int map_corrections = 0;
   /// Wall time of the whole call and of its parts, milliseconds. tracking_ms is the pose estimation and
   /// keyframe decision alone; mapping_ms is local mapping and loop closing run inline, which only the deterministic mode does
   /// (the threaded mapper works beside the tracker and is not part of any frame's time).
