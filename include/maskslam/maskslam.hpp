@@ -12,6 +12,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
 #include "maskslam/eval/jerk.hpp"
+#include "maskslam/eval/motion_jumps.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/eval/segmentation_metrics.hpp"
 #include "maskslam/eval/wilcoxon.hpp"
