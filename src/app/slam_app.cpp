@@ -21,9 +21,11 @@
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/motion_jumps.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/io/dataset.hpp"
 #include "maskslam/io/settings_yaml.hpp"
+#include "maskslam/io/text_records.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/reject/chained_rejector.hpp"
 #include "maskslam/reject/epipolar_rejector.hpp"
@@ -57,6 +59,12 @@ struct Arguments {
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
 
+// A run that tracks fewer than this share of its frames failed (exit code kExitRunFailed), and an ATE
+// over fewer than this share of the frames with ground truth is flagged as too partial to judge the run.
+constexpr double kMinTrackedPercent = 10.0;
+constexpr double kMinAteCoveragePercent = 90.0;
+constexpr int kExitRunFailed = 3;
+
 class UsageError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -68,7 +76,10 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]\n"
          "       [--rejector none|mask|epipolar|mask+epipolar] [--mask-dilation PIXELS]\n"
          "       [--backend ceres|none] [--vocabulary FILE] [--no-loop-closing] [--deterministic] [--max-frames N]\n"
-         "       [--quiet] --out OUTDIR\n";
+         "       [--quiet] --out OUTDIR\n"
+         "exit code: 0 done, 1 bad input (dataset, settings, model), 2 bad arguments, 3 fewer than "
+      << kMinTrackedPercent << " % of the frames tracked\n"
+         "           (the run failed; its outputs are written all the same)\n";
 }
 
 long count(const std::string& option, const std::string& text) {
@@ -140,25 +151,72 @@ std::string settings_path(const Arguments& a) {
 struct FrameStats {
   double timestamp = 0.0;
   TrackResult result;
+  /// The camera's move since the previous frame over this frame's median depth (measure_motion); empty
+  /// unless both are tracked in the same corrected map.
+  std::optional<double> motion_over_depth;
 };
 
-// One row per input frame, so that a user can see where and why tracking failed.
+// One row per input frame, so that a user can see where and why tracking failed. Timestamps are written
+// exactly, as trajectory.txt's (EuRoC's times in seconds have 16 digits), the other figures to 9 digits.
 void write_frame_log(const std::filesystem::path& path, const std::vector<FrameStats>& stats) {
   std::ofstream out(path);
   if (!out) throw InputError("cannot write", path.string());
   out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,"
-         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,reason\n";
+         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,"
+         "corners_detected,corners_masked,median_depth,motion_over_depth,reason\n";
   out << std::setprecision(9);
   for (const FrameStats& s : stats) {
     const TrackResult& r = s.result;
     std::string reason = r.reason;
     std::replace(reason.begin(), reason.end(), '"', '\'');
-    out << s.timestamp << ',' << to_string(r.state) << ',' << r.tracked_points << ',' << r.keypoints_extracted << ','
-        << r.keypoints_rejected << ',' << int(r.new_keyframe) << ',' << int(r.keyframe_deferred) << ','
-        << r.segmentation_ms << ',' << r.extraction_ms
-        << ',' << r.tracking_ms << ',' << r.mapping_ms << ',' << r.total_ms << ',' << r.local_keyframes << ','
-        << r.local_points_in_view << ",\"" << reason << "\"\n";
+    out << detail::exact_decimal(s.timestamp) << ',' << to_string(r.state) << ',' << r.tracked_points << ','
+        << r.keypoints_extracted << ',' << r.keypoints_rejected << ',' << int(r.new_keyframe) << ','
+        << int(r.keyframe_deferred) << ',' << r.segmentation_ms << ',' << r.extraction_ms << ',' << r.tracking_ms
+        << ',' << r.mapping_ms << ',' << r.total_ms << ',' << r.local_keyframes << ',' << r.local_points_in_view
+        << ',' << r.corners_detected << ',' << r.corners_masked << ',' << r.median_depth << ',';
+    if (s.motion_over_depth) out << *s.motion_over_depth;
+    out << ",\"" << reason << "\"\n";
   }
+}
+
+// The camera's move between consecutive tracked frames against the depth of what it sees: a scale-free
+// per-frame motion that a diverging track inflates (or, locked onto a thing moving with it, deflates).
+// A loop correction counted at frame i - 1 or i may have landed between the two poses (its thread runs
+// beside tracking; inline it runs after the frame), so those steps are left out.
+void measure_motion(std::vector<FrameStats>& stats) {
+  for (std::size_t i = 1; i < stats.size(); ++i) {
+    const TrackResult& previous = stats[i - 1].result;
+    const TrackResult& current = stats[i].result;
+    if (!previous.T_world_camera || !current.T_world_camera || !(current.median_depth > 0)) continue;
+    if (current.map_corrections != previous.map_corrections) continue;
+    if (i >= 2 && previous.map_corrections != stats[i - 2].result.map_corrections) continue;
+    const double step = (current.T_world_camera->translation() - previous.T_world_camera->translation()).norm();
+    stats[i].motion_over_depth = step / current.median_depth;
+  }
+}
+
+// A JSON string literal of `text`.
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += c;
+    }
+  }
+  return out + '"';
+}
+
+std::string percent_text(double percent) {
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(1) << percent << " %";
+  return text.str();
 }
 
 double median_of(std::vector<double> values) {
@@ -255,6 +313,11 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.extractor.mask_support_radius = orb.mask_support_radius.value_or(config.extractor.mask_support_radius);
   System<S, R, B> slam(settings.camera, config, std::move(segmenter), make_rejector<R>(a));
 
+  // Warned before the run, so that a user waiting on a long sequence sees a suspect calibration at once.
+  std::vector<std::string> warnings = intrinsics_warnings(settings.camera);
+  for (const std::string& w : warnings) std::cerr << defaults.program << ": warning: " << w << "\n";
+  const std::size_t calibration_warnings = warnings.size();
+
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   std::vector<FrameStats> stats;
   Trajectory ground_truth;
@@ -262,12 +325,13 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   while (frame && (a.max_frames < 0 || long(stats.size()) < a.max_frames)) {
     if (frame->T_world_camera) ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
     const TrackResult r = slam.track(*frame);
-    stats.push_back({frame->timestamp, r});
+    stats.push_back({frame->timestamp, r, std::nullopt});
     if (show_progress) progress(stats.size(), sequence.size(), r);
     frame = sequence.next();
   }
   if (show_progress) std::fprintf(stderr, "\n");
   slam.finish();
+  measure_motion(stats);
 
   const std::filesystem::path out(a.out);
   std::filesystem::create_directories(out);
@@ -301,11 +365,45 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   double mean_ms = 0.0;
   for (double ms : tracking_ms) mean_ms += ms;
   if (!tracking_ms.empty()) mean_ms /= double(tracking_ms.size());
+  const double tracked_percent = stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size());
+  const bool run_failed = tracked_percent < kMinTrackedPercent;
+
+  // An ATE over a few frames says nothing about the run: it is judged against the frames that have ground truth.
+  std::optional<double> ate_coverage;
+  std::string ate_summary;
+  if (ate) {
+    ate_coverage = 100.0 * double(ate->n) / double(ground_truth.size());
+    std::ostringstream text;
+    text << "ATE rmse " << ate->error.rmse << " m (Sim3) over " << ate->n << " of " << ground_truth.size()
+         << " frames with ground truth (" << percent_text(*ate_coverage) << ")";
+    ate_summary = text.str();
+    if (*ate_coverage < kMinAteCoveragePercent) {
+      ate_summary += ": covers too little of the run to judge it";
+      warnings.push_back("the " + ate_summary);
+    }
+  }
+  std::vector<std::optional<double>> motion;
+  for (const FrameStats& s : stats) motion.push_back(s.motion_over_depth);
+  const MotionJumps jumps = find_motion_jumps(motion);
+  if (jumps.flagged()) {
+    std::ostringstream text;
+    text << "the camera's motion per frame (over the median depth it sees) jumped above "
+         << MotionJumpOptions{}.ratio << " times its recent median at " << jumps.indices.size() << " frames, first at frame "
+         << jumps.indices.front() << ", at most " << std::setprecision(3) << jumps.worst_ratio << " times (frame "
+         << jumps.worst_index << "): tracking may be diverging (moving things taken for the static world?)";
+    warnings.push_back(text.str());
+  }
+  if (run_failed) {
+    std::ostringstream text;
+    text << "only " << tracked << " of " << stats.size() << " frames tracked (" << percent_text(tracked_percent)
+         << ", fewer than " << kMinTrackedPercent << " %): the run failed, exit code " << kExitRunFailed;
+    warnings.push_back(text.str());
+  }
 
   std::ofstream json(out / "report.json");
   json << std::setprecision(10) << "{\n"
        << "  \"program\": \"" << defaults.program << "\",\n"
-       << "  \"dataset\": \"" << a.dataset << "\",\n"
+       << "  \"dataset\": " << json_string(a.dataset) << ",\n"
        << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
        << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
        << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
@@ -313,7 +411,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
        << config.extractor.mask_support_radius << ",\n"
        << "  \"frames\": " << stats.size() << ",\n"
        << "  \"tracked_frames\": " << tracked << ",\n"
-       << "  \"tracked_percent\": " << (stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size())) << ",\n"
+       << "  \"tracked_percent\": " << tracked_percent << ",\n"
+       << "  \"run_failed\": " << (run_failed ? "true" : "false") << ",\n"
        << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
        << "  \"keyframes_deferred\": " << deferred << ",\n"
        << "  \"map_points\": " << slam.map().point_count() << ",\n"
@@ -335,13 +434,25 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   };
   array("keypoints_extracted", [](const FrameStats& s) { return s.result.keypoints_extracted; });
   array("keypoints_rejected", [](const FrameStats& s) { return s.result.keypoints_rejected; });
+  array("corners_detected", [](const FrameStats& s) { return s.result.corners_detected; });
+  array("corners_masked", [](const FrameStats& s) { return s.result.corners_masked; });
+  json << "  \"ground_truth_frames\": " << ground_truth.size() << ",\n";
   if (ate) {
     json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
          << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n
-         << ", \"alignment\": \"sim3\"},\n";
+         << ", \"alignment\": \"sim3\"},\n"
+         << "  \"ate_coverage_percent\": " << *ate_coverage << ",\n";
   } else {
-    json << "  \"ate\": null,\n";
+    json << "  \"ate\": null,\n  \"ate_coverage_percent\": null,\n";
   }
+  json << "  \"drift\": {\"flagged\": " << (jumps.flagged() ? "true" : "false") << ", \"steps\": " << jumps.steps
+       << ", \"median_motion_over_depth\": " << jumps.median << ", \"worst_ratio\": " << jumps.worst_ratio
+       << ", \"worst_frame\": " << jumps.worst_index << ", \"jump_frames\": [";
+  for (std::size_t i = 0; i < jumps.indices.size(); ++i) json << (i ? "," : "") << jumps.indices[i];
+  json << "]},\n";
+  json << "  \"warnings\": [";
+  for (std::size_t i = 0; i < warnings.size(); ++i) json << (i ? ", " : "") << json_string(warnings[i]);
+  json << "],\n";
   if (rpe) {
     json << "  \"rpe\": {\"translation_rmse\": " << rpe->translation.rmse << ", \"rotation_rmse_rad\": "
          << rpe->rotation.rmse << "}\n";
@@ -350,13 +461,18 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   }
   json << "}\n";
 
-  std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked, "
-            << slam.map().keyframe_count() << " keyframes, " << slam.map().point_count() << " map points, "
-            << loops.size() << " loops closed";
-  if (ate) std::cout << ", ATE rmse " << ate->error.rmse << " (Sim3, n=" << ate->n << ")";
-  std::cout << ", mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
-            << defaults.program << ": outputs in " << out.string() << "\n";
-  return 0;
+  std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked ("
+            << percent_text(tracked_percent) << "), " << slam.map().keyframe_count() << " keyframes, "
+            << slam.map().point_count() << " map points, " << loops.size() << " loops closed, mean tracking "
+            << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
+            << std::defaultfloat << std::setprecision(6);
+  if (ate) std::cout << defaults.program << ": " << ate_summary << "\n";
+  std::cout << defaults.program << ": outputs in " << out.string() << "\n";
+  // The intrinsics' warnings were printed before the run.
+  for (std::size_t i = calibration_warnings; i < warnings.size(); ++i) {
+    std::cerr << defaults.program << ": warning: " << warnings[i] << "\n";
+  }
+  return run_failed ? kExitRunFailed : 0;
 }
 
 // Maps the runtime names onto System<S, R, B>, one policy at a time.

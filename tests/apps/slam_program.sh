@@ -1,7 +1,8 @@
 #!/bin/sh
 # A user's run of a SLAM program: render a short world, run endoscope_slam on it, and check every output
-# the program promises (one frames.csv row per frame, the report's frame count, most frames tracked), then
-# that a bad argument gives the usage text and exit code 2.
+# the program promises (one frames.csv row per frame, the report's frame count and shares, most frames
+# tracked), that a bad argument gives the usage text and exit code 2, and that a still camera gives exit
+# code 3 with the outputs written.
 #   slam_program.sh BIN_DIR WORK_DIR
 set -eu
 bin=$1
@@ -16,7 +17,7 @@ for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajecto
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
 done
 header=$(head -1 "$work/run/frames.csv")
-[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,reason" ] ||
+[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,corners_detected,corners_masked,median_depth,motion_over_depth,reason" ] ||
   fail "frames.csv header: $header"
 rows=$(($(wc -l < "$work/run/frames.csv") - 1))
 [ "$rows" -eq 60 ] || fail "frames.csv has $rows rows for 60 frames"
@@ -28,6 +29,26 @@ with_local_map=$(awk -F, 'NR > 1 && $2 == "ok" && $13 >= 1 && $13 <= 80 { n++ } 
 [ "$with_local_map" -eq $((tracked - 1)) ] || fail "$with_local_map of $tracked tracked frames name a local map"
 keyframes=$(awk -F, 'NR > 1 { n += $6 } END { print n }' "$work/run/frames.csv")
 grep -q "\"keyframes\": " "$work/run/report.json" || fail "report.json has no keyframe count"
+# The instruments' mask is applied inside the extractor: the rejector drops nothing, the corner counts show
+# what the mask took, in every frame (the instruments are always in view).
+masked_rows=$(awk -F, 'NR > 1 && $5 == 0 && $16 > 0 && $16 < $15 { n++ } END { print n + 0 }' "$work/run/frames.csv")
+[ "$masked_rows" -eq 60 ] || fail "$masked_rows of 60 frames.csv rows count masked corners and no rejected keypoints"
+# The report's shares: the tracked frames and the ATE's frames against the frames with ground truth, and a
+# smooth endoscope path raises no drift flag.
+python3 - "$work/run/report.json" "$tracked" <<'PY' || fail "report.json's shares, drift or warnings"
+import json, sys
+r = json.load(open(sys.argv[1]))
+tracked = int(sys.argv[2])
+assert r["tracked_frames"] == tracked and abs(r["tracked_percent"] - 100 * tracked / 60) < 1e-6, r["tracked_percent"]
+assert r["run_failed"] is False
+assert r["ground_truth_frames"] == 60
+assert abs(r["ate_coverage_percent"] - 100 * r["ate"]["n"] / 60) < 1e-6, r["ate_coverage_percent"]
+assert r["drift"]["flagged"] is False and r["drift"]["steps"] >= tracked - 2, r["drift"]
+assert len(r["corners_masked"]) == 60 and min(r["corners_masked"]) > 0
+# The only warning such a run may give is that its ATE covers under 90 % of the frames.
+assert [w for w in r["warnings"] if "covers too little" in w] == r["warnings"], r["warnings"]
+assert (len(r["warnings"]) == 1) == (r["ate_coverage_percent"] < 90), r["warnings"]
+PY
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
 # Inline, the mapper is idle at every frame, so no keyframe waits for it.
@@ -40,8 +61,11 @@ grep -q '"mask_dilation": 0,' "$work/run/report.json" || fail "report.json does 
 # A settings file without ORBextractor.nFeatures leaves the program's preset (driving: 2000) in force.
 grep -v '^ORBextractor.nFeatures' "$work/data/camera.yaml" > "$work/no_orb_budget.yaml"
 echo "ORBextractor.maskSupportRadius: 5" >> "$work/no_orb_budget.yaml"
+# Three frames may not be enough to initialise: exit code 3 (almost nothing tracked) is as right as 0 here.
+code=0
 "$bin/driving_slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
-  --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null
+  --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null 2>&1 || code=$?
+[ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "a 3-frame run exited with $code"
 grep -q '"orb_features": 2000, "mask_support_radius": 5,' "$work/run_preset/report.json" ||
   fail "a settings file without nFeatures replaced the preset, or its maskSupportRadius was not used"
 grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
@@ -65,4 +89,42 @@ code=$?
 set -e
 [ "$code" -eq 2 ] || fail "a bad argument exited with $code, expected 2"
 grep -qi "usage" "$work/usage" || fail "a bad argument printed no usage text"
+grep -q "3 fewer than 10 % of the frames tracked" "$work/usage" || fail "the usage text does not give exit code 3"
+# A still camera (the first image 20 times) at EuRoC-style times, 16 significant digits, with a focal length
+# for another resolution (fx 12572 for 320 pixels: 1.5 degrees across): nothing can be tracked, so exit code
+# 3 with every output written, the intrinsics warned about, and frames.csv giving the times exactly.
+still=$work/still
+mkdir -p "$still"
+ln -s "$(realpath "$work/data/rgb")" "$still/rgb"
+first_image=$(awk '!/^#/ { print $2; exit }' "$work/data/rgb.txt")
+awk -v image="$first_image" 'BEGIN {
+  for (k = 0; k < 20; ++k) {
+    micro = 262142 + 50000 * k
+    printf "%d.%06d %s\n", 1403715273 + int(micro / 1000000), micro % 1000000, image
+  }
+}' > "$still/rgb.txt"
+sed 's/^Camera.fx: .*/Camera.fx: 12572.0/' "$work/data/camera.yaml" > "$still/camera.yaml"
+set +e
+"$bin/endoscope_slam" --dataset "tum:$still" --segmenter none --rejector none --deterministic --quiet \
+  --out "$work/run_still" > /dev/null 2> "$work/still_stderr"
+code=$?
+set -e
+[ "$code" -eq 3 ] || fail "a run with nothing tracked exited with $code, expected 3"
+for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajectory.png; do
+  [ -e "$work/run_still/$file" ] || fail "no $file after a failed run"
+done
+grep -q "warning: fx = 12572 gives a horizontal field of view of 1.45" "$work/still_stderr" ||
+  fail "fx 12572 for a 320-pixel image was not warned about"
+grep -q "only 0 of 20 frames tracked" "$work/still_stderr" || fail "the failed run did not say why"
+python3 - "$work/run_still/report.json" <<'PY' || fail "report.json of the failed run"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["run_failed"] is True and r["tracked_frames"] == 0 and r["ate"] is None
+assert any(w.startswith("fx = 12572") for w in r["warnings"]) and "exit code 3" in r["warnings"][-1], r["warnings"]
+PY
+# Compared as numbers: each side's text read as a double.
+rows=$(awk 'NR == FNR { t[n++] = $1; next }
+            FNR > 1 && $1 + 0 == t[FNR - 2] + 0 { same++ }
+            END { print same + 0 }' "$still/rgb.txt" FS=, "$work/run_still/frames.csv")
+[ "$rows" -eq 20 ] || fail "only $rows of 20 frames.csv timestamps read back as rgb.txt's (1403715273.262142 ...)"
 echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete"

@@ -13,8 +13,10 @@
 ///
 /// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
 /// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json, frames.csv (one row per frame:
-/// state, tracked points, whether it made a keyframe or waited for a busy mapper to make one, timings, why it
-/// was not tracked) and trajectory.png (top view against ground truth when the dataset has it).
+/// exact timestamp, state, tracked points, whether it made a keyframe or waited for a busy mapper to make one,
+/// timings, the FAST corners the mask removed, the median depth and the motion over it, why it was not
+/// tracked) and trajectory.png (top view against ground truth when the dataset has it). docs/slam.md, "What
+/// a run reports", says what the shares, warnings and drift check in report.json mean.
 
 #include <string>
 
@@ -32,7 +34,10 @@ struct SlamAppDefaults {
   SystemConfig config;
 };
 
-/// Runs the program; returns the process exit code (0 ok, 1 failure such as InputError, 2 bad arguments).
+/// Runs the program; returns the process exit code: 0 ok, 1 failure such as InputError, 2 bad arguments, 3 the
+/// run tracked fewer than 10 % of its frames (none, say), so that a script does not take a failed run for a
+/// result; the outputs are written all the same, report.json with "run_failed": true. Warnings (implausible
+/// intrinsics, an ATE over too few frames, drift) go to stderr and report.json's "warnings".
 int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv);
 
 }  // namespace maskslam
