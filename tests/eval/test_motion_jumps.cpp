@@ -35,7 +35,7 @@ TEST_CASE("find_motion_jumps passes a smooth drive and flags the leaps of a dive
   // The dynamic driving world without rejection (seed 31, frame 78): a step of 0.2745 amid steps of about 0.01.
   Motion diverging = smooth;
   diverging[150] = 0.2745;
-  diverging[151] = 0.08;
+  diverging[151] = 0.045;
   diverging[152] = std::nullopt;  // not tracked
   diverging[200] = 0.12;
   const maskslam::MotionJumps leaps = find_motion_jumps(diverging);
@@ -45,8 +45,8 @@ TEST_CASE("find_motion_jumps passes a smooth drive and flags the leaps of a dive
   CHECK(leaps.worst_ratio > 20);
   CHECK(leaps.worst_ratio < 30);
   CHECK(leaps.steps == 298);
-  // 0.08 is 7 times the median: a lurch, not a jump, at the default ratio; a stricter ratio names it too.
-  CHECK(find_motion_jumps(diverging, {.ratio = 5}).indices == std::vector<std::size_t>{150, 151, 200});
+  // 0.045 is 4 times the median: a lurch, not a jump, at the default ratio; a stricter ratio names it too.
+  CHECK(find_motion_jumps(diverging, {.ratio = 3}).indices == std::vector<std::size_t>{150, 151, 200});
 
   // The first steps are not judged: a median of a few steps is no reference.
   Motion early = smooth;
@@ -57,7 +57,7 @@ TEST_CASE("find_motion_jumps passes a smooth drive and flags the leaps of a dive
 
 TEST_CASE("find_motion_jumps lets the camera stop, start and speed up", "[eval][drift]") {
   // A car waits at a light (steps of noise, 1e-5) and drives off at 0.011 a frame: 1100 times the median
-  // of the wait, 5.5 times the still floor.
+  // of the wait, 3.7 times the still floor.
   Motion stop_and_go(200);
   for (std::size_t i = 1; i < 200; ++i) stop_and_go[i] = i < 100 ? 1e-5 : 0.011;
   CHECK_FALSE(find_motion_jumps(stop_and_go).flagged());

@@ -3,9 +3,9 @@
 // A drift check that needs no ground truth: jumps in the camera's per-frame motion measured against the
 // depth of what it sees. Monocular scale is arbitrary, but the step between consecutive tracked frames over
 // the median depth of the points they track is not: a camera moving smoothly keeps it within a small
-// factor of its recent median (at most 1.8x on the rendered worlds' good runs), and a track that follows
-// moving objects as if they were static stalls and leaps (67x and 114x on the dynamic driving world
-// without rejection; docs/slam.md, "What a run reports").
+// factor of its recent median (at most 1.71x on the rendered worlds' good runs), and a track that follows
+// moving objects as if they were static stalls and leaps (37x and 63x on the dynamic driving world, 9.75x on
+// the underwater one, without rejection; docs/slam.md, "What a run reports").
 //
 //   std::vector<std::optional<double>> motion = ...;   // per frame: step / median depth, or none
 //   const MotionJumps jumps = find_motion_jumps(motion);
@@ -25,7 +25,7 @@ namespace maskslam {
 /// Settings of find_motion_jumps; InputError outside the stated ranges.
 struct MotionJumpOptions {
   /// A step is a jump when it exceeds this many times its reference, > 1.
-  double ratio = 10.0;
+  double ratio = 5.0;
   /// The reference is the median of up to this many preceding steps, >= 1 (100: about 3 s at 30 fps, so a
   /// camera that speeds up gradually moves its reference along).
   std::size_t window = 100;
@@ -33,7 +33,7 @@ struct MotionJumpOptions {
   std::size_t warm_up = 10;
   /// The reference never falls below this (motion over depth), >= 0: a camera that stood still (a car at
   /// a light) and moves off again would otherwise leap from a median of noise.
-  double still = 0.002;
+  double still = 0.003;
 };
 
 /// What find_motion_jumps found.
