@@ -35,6 +35,9 @@ struct Frame {
   /// Keypoints the extractor returned, and how many of them the rejector dropped.
   int extracted = 0;
   int rejected = 0;
+  /// OrbFeatures::corners_detected and corners_masked: what the mask removed inside the extractor.
+  int corners_detected = 0;
+  int corners_masked = 0;
 
   std::size_t size() const { return keypoints.size(); }
   FeatureView features() const { return FeatureView(keypoints, descriptors); }
@@ -42,6 +45,14 @@ struct Frame {
     int n = 0;
     for (std::size_t i = 0; i < map_points.size(); ++i) n += map_points[i] != kNoMapPoint && !outlier[i];
     return n;
+  }
+  /// The map points of the matches the pose optimisation kept.
+  std::vector<MapPointId> inlier_points() const {
+    std::vector<MapPointId> points;
+    for (std::size_t i = 0; i < map_points.size(); ++i) {
+      if (map_points[i] != kNoMapPoint && !outlier[i]) points.push_back(map_points[i]);
+    }
+    return points;
   }
 };
 
