@@ -25,7 +25,6 @@ void SystemConfig::validate() const {
   require(t.init_min_matches >= 8, "tracker.init_min_matches", t.init_min_matches, ">= 8");
   require(t.init_min_points >= 8, "tracker.init_min_points", t.init_min_points, ">= 8");
   require(t.init_max_octave >= 0, "tracker.init_max_octave", t.init_max_octave, ">= 0");
-  require(t.init_careful_after >= 0, "tracker.init_careful_after", t.init_careful_after, ">= 0");
   require(t.init_search_radius > 0, "tracker.init_search_radius", t.init_search_radius, "> 0");
   require(t.init_median_depth > 0 && std::isfinite(t.init_median_depth), "tracker.init_median_depth",
           t.init_median_depth, "finite and > 0");

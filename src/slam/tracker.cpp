@@ -33,7 +33,6 @@ void Tracker::reset() {
   state_ = TrackingState::Initializing;
   init_reference_.reset();
   init_expected_.clear();
-  init_failures_ = 0;
   last_frame_.reset();
   velocity_.reset();
   initialization_frame_.reset();
@@ -159,14 +158,11 @@ TrackResult Tracker::initialize(Frame& frame) {
   match_options.ratio = 0.9f;
   std::vector<cv::DMatch> matches = match_in_window(reference.features(), init_expected_, frame.features(), frame.grid,
                                                     options.init_search_radius, match_options);
-  if (initialising_carefully()) {
-    std::erase_if(matches, [&](const cv::DMatch& m) {
-      return reference.keypoints[std::size_t(m.queryIdx)].octave > options.init_max_octave ||
-             frame.keypoints[std::size_t(m.trainIdx)].octave > options.init_max_octave;
-    });
-  }
+  std::erase_if(matches, [&](const cv::DMatch& m) {
+    return reference.keypoints[std::size_t(m.queryIdx)].octave > options.init_max_octave ||
+           frame.keypoints[std::size_t(m.trainIdx)].octave > options.init_max_octave;
+  });
   if (matches.size() < std::size_t(options.init_min_matches)) {
-    ++init_failures_;
     return restart_from("too few matches with the initialisation reference (" + std::to_string(matches.size()) +
                         " of " + std::to_string(options.init_min_matches) + ")");
   }
@@ -198,8 +194,6 @@ TrackResult Tracker::initialize(Frame& frame) {
     why += ")";
     // Matches that fit no motion mean the reference went stale (or moving objects dominate): start again from
     // this frame. Every other failure keeps the reference, so the baseline can grow.
-    // A still camera has not failed yet: it has not tried.
-    if (two_view.status != TwoViewStatus::NoMotion) ++init_failures_;
     if (two_view.status == TwoViewStatus::TooFewInliers) return restart_from(why);
     result.reason = why;
     return result;
@@ -229,7 +223,6 @@ TrackResult Tracker::initialize(Frame& frame) {
   const double median_depth = map_.median_depth(first);
   const int tracked_second = map_.keyframe(second).tracked_map_points();
   if (median_depth == 0.0 || tracked_second < options.init_min_points) {
-    ++init_failures_;
     map_.clear();
     lock.unlock();
     restart_from("");
@@ -265,7 +258,6 @@ TrackResult Tracker::initialize(Frame& frame) {
   }
   velocity_.reset();
   init_reference_.reset();
-  init_failures_ = 0;
   last_frame_ = frame;
 
   result.state = TrackingState::Ok;

@@ -122,7 +122,7 @@ class System {
     OrbFeatures features;
     double segmentation_ms = 0.0;
     double extraction_ms = 0.0;
-    OrbExtractor& extractor = tracker_.initialising_carefully() ? init_extractor_ : extractor_;
+    OrbExtractor& extractor = tracker_.state() == TrackingState::Initializing ? init_extractor_ : extractor_;
     if (config_.deterministic) {
       auto t = std::chrono::steady_clock::now();
       mask = segmenter_.segment(input);

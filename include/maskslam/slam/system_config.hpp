@@ -17,14 +17,10 @@ struct TrackerOptions {
   int init_min_points = 50;
   /// Radius (pixels) of the initialisation window search around where each reference keypoint was last matched.
   float init_search_radius = 100.0f;
-  /// After this many failed attempts of a moving camera, initialisation turns careful, as ORB-SLAM2 always is:
-  /// twice the features (SystemConfig::init_feature_factor) and only pyramid levels up to init_max_octave. The
-  /// two-view scores assume init_pixel_sigma at every match, and a keypoint's position noise grows with its
-  /// level's scale (1.44 at level 2, 3.6 at level 7). ORB-SLAM uses level 0 alone; on the real samples' tuning
-  /// half (tests/data/real, docs/slam.md) that left too few matches on a white table, and all levels too much
-  /// noise. Not from the start: on the rendered worlds, which initialise at once, the first keyframes' extra
-  /// points added keyframes and error (docs/slam.md, "Initialisation and what it reports").
-  int init_careful_after = 3;
+  /// Only keypoints of pyramid levels up to this one take part in initialisation. The two-view model scores
+  /// assume init_pixel_sigma at every match, and a keypoint's position noise grows with its level's scale
+  /// (1.44 at level 2, 3.6 at level 7). ORB-SLAM uses level 0 alone; on the real samples' tuning half
+  /// (tests/data/real, docs/slam.md) that left too few matches on a white table, and all levels too much noise.
   int init_max_octave = 2;
   /// After initialisation the median scene depth of the first keyframe is scaled to this (map units).
   double init_median_depth = 1.0;
@@ -133,8 +129,8 @@ struct SystemConfig {
   LoopClosingOptions loop;
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
-  /// While initialising carefully (TrackerOptions::init_careful_after), extract this many times
-  /// extractor.n_features, as ORB-SLAM2 does: the finest levels it then uses hold about half of them.
+  /// While initialising, extract this many times extractor.n_features, as ORB-SLAM2 does: initialisation
+  /// uses the finest level only (TrackerOptions::init_max_octave), which holds about a fifth of them.
   int init_feature_factor = 2;
   /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area and
   /// corners that a masked object's rim makes are dropped (OrbExtractorOptions::mask_support_radius). Off,

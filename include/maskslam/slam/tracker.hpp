@@ -43,11 +43,6 @@ class Tracker {
   void follow_map(const Map& map);
 
   TrackingState state() const { return state_; }
-  /// Initialisation has failed TrackerOptions::init_careful_after times while the camera moved: it now uses
-  /// the finest pyramid levels only, and System extracts SystemConfig::init_feature_factor times the features.
-  bool initialising_carefully() const {
-    return state_ == TrackingState::Initializing && init_failures_ >= config_.tracker.init_careful_after;
-  }
   /// Every tracked frame, T_world_camera, in timestamp order.
   Trajectory trajectory() const;
   /// Set once initialisation succeeded: the index of the frame that completed it.
@@ -89,8 +84,6 @@ class Tracker {
   std::optional<Frame> init_reference_;
   /// Where each reference keypoint was last matched: the centre of its initialisation search window.
   std::vector<cv::Point2f> init_expected_;
-  /// Failed attempts of this initialisation, a still camera's not counted.
-  int init_failures_ = 0;
   std::optional<Frame> last_frame_;
   std::optional<SE3d> velocity_;  // T_current_last of the last two tracked frames
   KeyFrameId reference_keyframe_ = 0;
