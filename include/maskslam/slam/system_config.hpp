@@ -130,7 +130,8 @@ struct SystemConfig {
   /// Camera frame rate, used to bound the frames between keyframes.
   double fps = 30.0;
   /// While initialising, extract this many times extractor.n_features, as ORB-SLAM2 does: initialisation
-  /// uses the finest level only (TrackerOptions::init_max_octave), which holds about a fifth of them.
+  /// uses the finest levels only (TrackerOptions::init_max_octave), which hold about half of them. It costs
+  /// the rendered worlds some accuracy and wins real footage its start (docs/slam.md, "Initialisation").
   int init_feature_factor = 2;
   /// Give the rejector's mask to the extractor too, so the feature budget goes to the static area and
   /// corners that a masked object's rim makes are dropped (OrbExtractorOptions::mask_support_radius). Off,
