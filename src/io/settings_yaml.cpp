@@ -81,6 +81,13 @@ void require(const SettingsReader& reader, bool condition, const std::string& ke
   if (!condition) reader.fail(key, std::string("must be ") + requirement);
 }
 
+template <class T, class InRange>
+void read_checked(const SettingsReader& reader, const std::string& key, std::optional<T>& value, InRange in_range,
+                  const char* requirement) {
+  read_into(reader, key, value);
+  if (value) require(reader, in_range(*value), key, requirement);
+}
+
 CameraSettings parse(const SettingsReader& reader) {
   // ORB-SLAM3's versioned files number the cameras (Camera1.fx); older ones and ORB-SLAM2 use Camera.fx.
   const std::string prefix = reader.has("Camera1.fx") ? "Camera1." : "Camera.";
@@ -118,37 +125,27 @@ CameraSettings parse(const SettingsReader& reader) {
     settings.rgb = *rgb == 1;
   }
 
+  // Each optional key is read and checked in one place: an absent one leaves the preset's value.
+  const auto positive = [](auto v) { return v > 0; };
+  const auto at_least = [](double bound) { return [bound](auto v) { return v >= bound; }; };
   OrbSettings& orb = settings.orb;
-  read_into(reader, "ORBextractor.nFeatures", orb.n_features);
-  read_into(reader, "ORBextractor.scaleFactor", orb.scale_factor);
-  read_into(reader, "ORBextractor.nLevels", orb.n_levels);
-  read_into(reader, "ORBextractor.iniThFAST", orb.ini_th_fast);
-  read_into(reader, "ORBextractor.minThFAST", orb.min_th_fast);
-  read_into(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius);
-  require(reader, orb.n_features.value_or(1) > 0, "ORBextractor.nFeatures", "positive");
-  require(reader, orb.scale_factor.value_or(2) > 1, "ORBextractor.scaleFactor", "greater than 1");
-  require(reader, orb.n_levels.value_or(1) >= 1, "ORBextractor.nLevels", "at least 1");
-  require(reader, orb.ini_th_fast.value_or(1) > 0, "ORBextractor.iniThFAST", "positive");
-  require(reader, orb.min_th_fast.value_or(1) > 0, "ORBextractor.minThFAST", "positive");
-  require(reader, orb.mask_support_radius.value_or(0) >= 0, "ORBextractor.maskSupportRadius", "at least 0");
+  read_checked(reader, "ORBextractor.nFeatures", orb.n_features, positive, "positive");
+  read_checked(reader, "ORBextractor.scaleFactor", orb.scale_factor, [](double v) { return v > 1; }, "greater than 1");
+  read_checked(reader, "ORBextractor.nLevels", orb.n_levels, at_least(1), "at least 1");
+  read_checked(reader, "ORBextractor.iniThFAST", orb.ini_th_fast, positive, "positive");
+  read_checked(reader, "ORBextractor.minThFAST", orb.min_th_fast, positive, "positive");
+  read_checked(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius, at_least(0), "at least 0");
 
-  TrackerSettings& tracker = settings.tracker;
-  read_into(reader, "Tracker.initSearchRadius", tracker.init_search_radius);
-  read_into(reader, "Tracker.initMinMatches", tracker.init_min_matches);
-  read_into(reader, "Tracker.initMinPoints", tracker.init_min_points);
-  read_into(reader, "Tracker.motionModelRadius", tracker.motion_model_radius);
-  read_into(reader, "Tracker.localMapRadius", tracker.local_map_radius);
-  read_into(reader, "Tracker.minLocalMapInliers", tracker.min_local_map_inliers);
-  read_into(reader, "Tracker.resetWhenLostBelowKeyframes", tracker.reset_when_lost_below_keyframes);
   // The ranges SystemConfig::validate() enforces, checked here so that the error names the key and the file.
-  require(reader, tracker.init_search_radius.value_or(1) > 0, "Tracker.initSearchRadius", "positive");
-  require(reader, tracker.init_min_matches.value_or(8) >= 8, "Tracker.initMinMatches", "at least 8");
-  require(reader, tracker.init_min_points.value_or(8) >= 8, "Tracker.initMinPoints", "at least 8");
-  require(reader, tracker.motion_model_radius.value_or(1) > 0, "Tracker.motionModelRadius", "positive");
-  require(reader, tracker.local_map_radius.value_or(1) > 0, "Tracker.localMapRadius", "positive");
-  require(reader, tracker.min_local_map_inliers.value_or(4) >= 4, "Tracker.minLocalMapInliers", "at least 4");
-  require(reader, tracker.reset_when_lost_below_keyframes.value_or(0) >= 0, "Tracker.resetWhenLostBelowKeyframes",
-          "at least 0");
+  TrackerSettings& tracker = settings.tracker;
+  read_checked(reader, "Tracker.initSearchRadius", tracker.init_search_radius, positive, "positive");
+  read_checked(reader, "Tracker.initMinMatches", tracker.init_min_matches, at_least(8), "at least 8");
+  read_checked(reader, "Tracker.initMinPoints", tracker.init_min_points, at_least(8), "at least 8");
+  read_checked(reader, "Tracker.motionModelRadius", tracker.motion_model_radius, positive, "positive");
+  read_checked(reader, "Tracker.localMapRadius", tracker.local_map_radius, positive, "positive");
+  read_checked(reader, "Tracker.minLocalMapInliers", tracker.min_local_map_inliers, at_least(4), "at least 4");
+  read_checked(reader, "Tracker.resetWhenLostBelowKeyframes", tracker.reset_when_lost_below_keyframes, at_least(0),
+               "at least 0");
   return settings;
 }
 
