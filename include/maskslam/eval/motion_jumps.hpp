@@ -58,6 +58,11 @@ inline MotionJumps find_motion_jumps(const std::vector<std::optional<double>>& m
       !(options.still >= 0) || !std::isfinite(options.still) || !std::isfinite(options.ratio)) {
     throw InputError("find_motion_jumps: ratio must be > 1, window >= 1, warm_up in 1..window, still >= 0");
   }
+  // The upper median (the middle element, the higher of two), taken from a copy.
+  const auto upper_median = [](std::vector<double> values) {
+    std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(values.size() / 2), values.end());
+    return values[values.size() / 2];
+  };
   MotionJumps result;
   std::vector<double> steps;
   for (std::size_t i = 0; i < motion.size(); ++i) {
@@ -68,9 +73,8 @@ inline MotionJumps find_motion_jumps(const std::vector<std::optional<double>>& m
                        " is not a finite non-negative number");
     }
     if (steps.size() >= options.warm_up) {
-      std::vector<double> recent(steps.end() - std::ptrdiff_t(std::min(options.window, steps.size())), steps.end());
-      std::nth_element(recent.begin(), recent.begin() + std::ptrdiff_t(recent.size() / 2), recent.end());
-      const double reference = std::max(recent[recent.size() / 2], options.still);
+      const std::vector<double> recent(steps.end() - std::ptrdiff_t(std::min(options.window, steps.size())), steps.end());
+      const double reference = std::max(upper_median(recent), options.still);
       if (reference > 0) {
         const double ratio = step / reference;
         if (ratio > result.worst_ratio) {
@@ -83,10 +87,7 @@ inline MotionJumps find_motion_jumps(const std::vector<std::optional<double>>& m
     steps.push_back(step);
   }
   result.steps = steps.size();
-  if (!steps.empty()) {
-    std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
-    result.median = steps[steps.size() / 2];
-  }
+  if (!steps.empty()) result.median = upper_median(steps);
   return result;
 }
 
