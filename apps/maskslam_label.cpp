@@ -11,23 +11,17 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
-#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
-#include "maskslam/segment/endoscope.hpp"
-#include "maskslam/segment/motion.hpp"
-#include "maskslam/segment/network_presets.hpp"
-#include "maskslam/segment/onnx_segmenter.hpp"
-#include "maskslam/segment/underwater.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using SegmentFunction = std::function<cv::Mat(const maskslam::SegmentationInput&)>;
 
 constexpr const char* kUsage =
     "usage: maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE]\n"
@@ -73,39 +67,17 @@ Arguments parse(int argc, char** argv) {
   return arguments;
 }
 
-SegmentFunction network_segmenter(const maskslam::OnnxSegmenter::Options& options) {
-  return [segmenter = maskslam::OnnxSegmenter(options)](const maskslam::SegmentationInput& input) mutable {
-    return segmenter.segment(input);
-  };
-}
-
-SegmentFunction make_segmenter(const std::string& method, const std::string& model) {
-  const bool network = method == "ternausnet" || method == "icnet" || method == "fcn8s";
-  if (!model.empty() && !network) throw maskslam::InputError("--model applies to ternausnet, icnet and fcn8s only");
-  if (method == "ternausnet") return network_segmenter(maskslam::ternausnet16_options(model));
-  if (method == "icnet") return network_segmenter(maskslam::icnet_options(model));
-  if (method == "fcn8s") return network_segmenter(maskslam::fcn8s_options(model));
-  if (method == "endoscope") {
-    return [segmenter = maskslam::EndoscopeSegmenter()](const maskslam::SegmentationInput& input) {
-      return segmenter.segment(input);
-    };
+// The registry's segmenters but the two with nothing to label: none (all static) and gt (needs the masks).
+maskslam::AnySegmenter make_segmenter(const std::string& method, const std::string& model) {
+  if (method == "none" || method == "gt") {
+    throw maskslam::InputError("--method " + method + " has nothing to label (expected endoscope, motion, underwater, "
+                               "ternausnet, icnet or fcn8s)");
   }
-  if (method == "underwater") {
-    return [segmenter = maskslam::UnderwaterSegmenter()](const maskslam::SegmentationInput& input) {
-      return segmenter.segment(input);
-    };
-  }
-  if (method == "motion") {
-    return [segmenter = maskslam::MotionSegmenter()](const maskslam::SegmentationInput& input) mutable {
-      return segmenter.segment(input);
-    };
-  }
-  throw maskslam::InputError("unknown --method " + method +
-                             " (expected endoscope, motion, underwater, ternausnet, icnet or fcn8s)");
+  return maskslam::make_segmenter(method, model);
 }
 
 int run(const Arguments& arguments) {
-  SegmentFunction segment = make_segmenter(arguments.method, arguments.model);
+  maskslam::AnySegmenter segmenter = make_segmenter(arguments.method, arguments.model);
   std::set<fs::path> outputs;
   for (const fs::path& image : arguments.images) {
     const fs::path output = arguments.out / image.filename().replace_extension(".png");
@@ -118,7 +90,7 @@ int run(const Arguments& arguments) {
     const fs::path& path = arguments.images[i];
     const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
     if (image.empty()) throw maskslam::InputError("cannot read the image", path.string());
-    const cv::Mat mask = segment(maskslam::SegmentationInput{image, static_cast<double>(i)});
+    const cv::Mat mask = segmenter.segment(maskslam::SegmentationInput{image, static_cast<double>(i)});
     const fs::path output = arguments.out / path.filename().replace_extension(".png");
     if (!cv::imwrite(output.string(), mask)) throw maskslam::InputError("cannot write the mask", output.string());
     std::printf("%s -> %s (%.1f%% rejected)\n", path.string().c_str(), output.string().c_str(),

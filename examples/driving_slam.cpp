@@ -1,11 +1,7 @@
-// The driving domain's SLAM program; see maskslam/app/slam_app.hpp for its command line.
+// The driving domain's SLAM program: maskslam-slam with the driving preset (presets.hpp) as its default; see
+// maskslam/app/slam_app.hpp for its command line.
 #include "maskslam/app/slam_app.hpp"
 
 int main(int argc, char** argv) {
-  return maskslam::run_slam_app({.program = "driving_slam",
-                                 .segmenter = "motion",
-                                 .rejector = "mask",
-                                 .backend = "ceres",
-                                 .config = maskslam::driving_config()},
-                                argc, argv);
+  return maskslam::run_slam_app({.program = "driving_slam", .preset = "driving"}, argc, argv);
 }

@@ -1,12 +1,22 @@
 #pragma once
 
-/// The shipped policy combinations. Each is explicitly instantiated once in src/presets.cpp, so a program
-/// that uses one compiles none of System's members itself.
+/// The shipped domains: each preset names its policies (as types for System<...> and as the names the
+/// programs take, app/policy_registry.hpp) and its SystemConfig. Programs, examples, the worlds'
+/// camera.yaml writer and docs/slam.md take a domain's choices from here and nowhere else. Each System of a
+/// preset is explicitly instantiated once in src/presets.cpp, so a program that uses one compiles none of
+/// System's members itself.
+
+#include <string_view>
 
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
+#include "maskslam/preset_choices.hpp"
+#include "maskslam/reject/any_rejector.hpp"
+#include "maskslam/reject/chained_rejector.hpp"
+#include "maskslam/reject/epipolar_rejector.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
 #include "maskslam/reject/no_rejector.hpp"
+#include "maskslam/segment/any_segmenter.hpp"
 #include "maskslam/segment/endoscope.hpp"
 #include "maskslam/segment/ground_truth.hpp"
 #include "maskslam/segment/motion.hpp"
@@ -16,22 +26,76 @@
 
 namespace maskslam {
 
-/// SS-SLAM (endoscope seed): instrument masks, features inside them removed.
-using EndoscopeSlam = System<EndoscopeSegmenter, MaskRejector, CeresBackend>;
-/// Driving: moving cars and pedestrians found by motion (the weight-free path until the ICNet model ships).
-/// Construct it with driving_config() (slam/system_config.hpp), as driving_slam does.
-using DrivingSlam = System<MotionSegmenter, MaskRejector, CeresBackend>;
+/// Endoscope seed (SS-SLAM): instrument masks, then the epipolar check on what the mask kept, which took
+/// the ATE down on the endoscope worlds and not on the others (docs/slam.md, "Trajectory error").
+struct EndoscopePreset {
+  using Segmenter = EndoscopeSegmenter;
+  using Rejector = ChainedRejector<MaskRejector, EpipolarRejector>;
+  using Backend = CeresBackend;
+  static constexpr std::string_view name = "endoscope";
+  static constexpr std::string_view segmenter = "endoscope";
+  static constexpr std::string_view rejector = "mask+epipolar";
+  static constexpr std::string_view backend = "ceres";
+  static SystemConfig config() { return endoscope_config(); }
+};
+
+/// Driving seed: moving cars and pedestrians found by motion, the weight-free path; ICNet is
+/// `--segmenter icnet` (the shipped network is weaker than the motion rule on the worlds, docs/segmenters.md).
+struct DrivingPreset {
+  using Segmenter = MotionSegmenter;
+  using Rejector = MaskRejector;
+  using Backend = CeresBackend;
+  static constexpr std::string_view name = "driving";
+  static constexpr std::string_view segmenter = "motion";
+  static constexpr std::string_view rejector = "mask";
+  static constexpr std::string_view backend = "ceres";
+  static SystemConfig config() { return driving_config(); }
+};
+
 /// Underwater seed: water, particles and fish rejected, textured structure kept.
-using UnderwaterSlam = System<UnderwaterSegmenter, MaskRejector, CeresBackend>;
+struct UnderwaterPreset {
+  using Segmenter = UnderwaterSegmenter;
+  using Rejector = MaskRejector;
+  using Backend = CeresBackend;
+  static constexpr std::string_view name = "underwater";
+  static constexpr std::string_view segmenter = "underwater";
+  static constexpr std::string_view rejector = "mask";
+  static constexpr std::string_view backend = "ceres";
+  static SystemConfig config() { return SystemConfig{}; }
+};
+
+/// Footage from any other domain: plain ORB-SLAM-style monocular SLAM, the baseline of every comparison.
+struct GenericPreset {
+  using Segmenter = NoSegmenter;
+  using Rejector = NoRejector;
+  using Backend = CeresBackend;
+  static constexpr std::string_view name = "generic";
+  static constexpr std::string_view segmenter = "none";
+  static constexpr std::string_view rejector = "none";
+  static constexpr std::string_view backend = "ceres";
+  static SystemConfig config() { return SystemConfig{}; }
+};
+
+/// A preset's System type.
+template <class P>
+using PresetSlam = System<typename P::Segmenter, typename P::Rejector, typename P::Backend>;
+
+using EndoscopeSlam = PresetSlam<EndoscopePreset>;
+using DrivingSlam = PresetSlam<DrivingPreset>;
+using UnderwaterSlam = PresetSlam<UnderwaterPreset>;
+using BaselineSlam = PresetSlam<GenericPreset>;
 /// The dataset's own masks: isolates rejector and core from segmentation quality.
 using GroundTruthMaskSlam = System<GroundTruthMasks, MaskRejector, CeresBackend>;
-/// Plain ORB-SLAM-style monocular SLAM, the baseline of every comparison.
-using BaselineSlam = System<NoSegmenter, NoRejector, CeresBackend>;
+/// Policies chosen at run time (app/policy_registry.hpp makes them from names): the programs' System.
+template <class B>
+using RuntimeSlam = System<AnySegmenter, AnyRejector, B>;
 
-extern template class System<EndoscopeSegmenter, MaskRejector, CeresBackend>;
+extern template class System<EndoscopeSegmenter, ChainedRejector<MaskRejector, EpipolarRejector>, CeresBackend>;
 extern template class System<MotionSegmenter, MaskRejector, CeresBackend>;
 extern template class System<UnderwaterSegmenter, MaskRejector, CeresBackend>;
 extern template class System<GroundTruthMasks, MaskRejector, CeresBackend>;
 extern template class System<NoSegmenter, NoRejector, CeresBackend>;
+extern template class System<AnySegmenter, AnyRejector, CeresBackend>;
+extern template class System<AnySegmenter, AnyRejector, NoBackend>;
 
 }  // namespace maskslam

@@ -14,9 +14,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <span>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
+#include "maskslam/app/policy_registry.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/error.hpp"
@@ -27,23 +31,14 @@
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/text_records.hpp"
 #include "maskslam/io/trajectory_io.hpp"
-#include "maskslam/reject/chained_rejector.hpp"
-#include "maskslam/reject/epipolar_rejector.hpp"
+#include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
-#include "maskslam/reject/no_rejector.hpp"
-#include "maskslam/segment/endoscope.hpp"
-#include "maskslam/segment/ground_truth.hpp"
-#include "maskslam/segment/motion.hpp"
-#include "maskslam/segment/network_presets.hpp"
-#include "maskslam/segment/no_segmenter.hpp"
-#include "maskslam/segment/onnx_segmenter.hpp"
-#include "maskslam/segment/underwater.hpp"
-#include "maskslam/slam/system.hpp"
 
 namespace maskslam {
 namespace {
 
 struct Arguments {
+  std::string preset;
   std::string dataset;
   std::string settings;
   std::string segmenter;
@@ -70,13 +65,22 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+std::vector<std::string_view> preset_names() {
+  std::vector<std::string_view> names;
+  for (const PresetChoice& preset : preset_choices()) names.push_back(preset.name);
+  return names;
+}
+
 void print_usage(const std::string& program, std::ostream& out) {
   out << "usage: " << program
       << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
-         "       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]\n"
-         "       [--rejector none|mask|epipolar|mask+epipolar] [--mask-dilation PIXELS]\n"
-         "       [--backend ceres|none] [--vocabulary FILE] [--no-loop-closing] [--deterministic] [--max-frames N]\n"
-         "       [--quiet] --out OUTDIR\n"
+         "       [--preset " << joined(preset_names(), "|") << "]\n"
+         "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
+         "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
+         "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
+         "       [--max-frames N] [--quiet] --out OUTDIR\n"
+         "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
+         "--segmenter, --rejector and --backend then override its choices.\n"
          "exit code: 0 done, 1 bad input (dataset, settings, model), 2 bad arguments, 3 fewer than "
       << kMinTrackedPercent << " % of the frames tracked\n"
          "           (the run failed; its outputs are written all the same)\n";
@@ -94,9 +98,8 @@ long count(const std::string& option, const std::string& text) {
 
 Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   Arguments a;
-  a.segmenter = defaults.segmenter;
-  a.rejector = defaults.rejector;
-  a.backend = defaults.backend;
+  a.preset = defaults.preset;
+  std::optional<std::string> segmenter, rejector, backend;
   const auto value = [&](int& i) -> std::string {
     if (i + 1 >= argc) throw UsageError(std::string(argv[i]) + " needs a value");
     return argv[++i];
@@ -105,10 +108,11 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--dataset") a.dataset = value(i);
     else if (arg == "--settings") a.settings = value(i);
-    else if (arg == "--segmenter") a.segmenter = value(i);
+    else if (arg == "--preset") a.preset = value(i);
+    else if (arg == "--segmenter") segmenter = value(i);
     else if (arg == "--model") a.model = value(i);
-    else if (arg == "--rejector") a.rejector = value(i);
-    else if (arg == "--backend") a.backend = value(i);
+    else if (arg == "--rejector") rejector = value(i);
+    else if (arg == "--backend") backend = value(i);
     else if (arg == "--out") a.out = value(i);
     else if (arg == "--vocabulary") a.vocabulary = value(i);
     else if (arg == "--deterministic") a.deterministic = true;
@@ -122,18 +126,23 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   }
   if (a.dataset.empty()) throw UsageError("--dataset is required");
   if (a.out.empty()) throw UsageError("--out is required");
-  const auto one_of = [](const std::string& v, std::initializer_list<const char*> allowed, const char* what) {
-    for (const char* option : allowed) {
-      if (v == option) return;
-    }
-    throw UsageError(std::string("unknown ") + what + " " + v);
+  const auto known = [](std::span<const std::string_view> names, std::string_view what) {
+    return [names, what](const std::string& v) {
+      if (std::find(names.begin(), names.end(), v) == names.end()) {
+        throw UsageError("unknown " + std::string(what) + " " + v + " (expected " + joined(names, ", ") + ")");
+      }
+      return v;
+    };
   };
-  one_of(a.segmenter, {"none", "gt", "endoscope", "motion", "underwater", "ternausnet", "icnet", "fcn8s"}, "segmenter");
-  if (!a.model.empty() && a.segmenter != "ternausnet" && a.segmenter != "icnet" && a.segmenter != "fcn8s") {
+  const std::vector<std::string_view> presets = preset_names();
+  known(presets, "preset")(a.preset);
+  const PresetChoice& preset = find_preset(a.preset);
+  a.segmenter = known(segmenter_names(), "segmenter")(segmenter.value_or(std::string(preset.segmenter)));
+  a.rejector = known(rejector_names(), "rejector")(rejector.value_or(std::string(preset.rejector)));
+  a.backend = known(backend_names(), "backend")(backend.value_or(std::string(preset.backend)));
+  if (!a.model.empty() && !is_network_segmenter(a.segmenter)) {
     throw UsageError("--model needs --segmenter ternausnet, icnet or fcn8s");
   }
-  one_of(a.rejector, {"none", "mask", "epipolar", "mask+epipolar"}, "rejector");
-  one_of(a.backend, {"ceres", "none"}, "backend");
   return a;
 }
 
@@ -284,26 +293,15 @@ void progress(std::size_t done, std::optional<std::size_t> total, const TrackRes
   std::fflush(stderr);
 }
 
-// The rejector of the run: the mask stage takes --mask-dilation, the other stages their defaults.
-template <class R>
-R make_rejector(const Arguments& a) {
-  if constexpr (std::is_same_v<R, MaskRejector>) {
-    return MaskRejector({.dilation_radius = a.mask_dilation});
-  } else if constexpr (std::is_same_v<R, ChainedRejector<MaskRejector, EpipolarRejector>>) {
-    return R(make_rejector<MaskRejector>(a), EpipolarRejector{});
-  } else {
-    return R{};
-  }
-}
-
-template <class S, class R, class B>
+template <class B>
 int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
-        std::optional<SequenceFrame> first, S segmenter) {
-  SystemConfig config = apply_settings(settings, defaults.config);
+        std::optional<SequenceFrame> first) {
+  SystemConfig config = apply_settings(settings, find_preset(a.preset).config());
   config.deterministic = a.deterministic;
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
-  System<S, R, B> slam(settings.camera, config, std::move(segmenter), make_rejector<R>(a));
+  RuntimeSlam<B> slam(settings.camera, config, make_segmenter(a.segmenter, a.model),
+                      make_rejector(a.rejector, {.dilation_radius = a.mask_dilation}));
 
   // Warned before the run, so that a user waiting on a long sequence sees a suspect calibration at once.
   std::vector<std::string> warnings = intrinsics_warnings(settings.camera);
@@ -396,6 +394,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   json << std::setprecision(10) << "{\n"
        << "  \"program\": \"" << defaults.program << "\",\n"
        << "  \"dataset\": " << json_string(a.dataset) << ",\n"
+       << "  \"preset\": \"" << a.preset << "\",\n"
        << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
        << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
        << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
@@ -467,47 +466,6 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   return run_failed ? kExitRunFailed : 0;
 }
 
-// Maps the runtime names onto System<S, R, B>, one policy at a time.
-template <class S, class R>
-int with_backend(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
-                 std::optional<SequenceFrame> f, S segmenter) {
-  if (a.backend == "none") return run<S, R, NoBackend>(a, d, s, c, std::move(f), std::move(segmenter));
-  return run<S, R, CeresBackend>(a, d, s, c, std::move(f), std::move(segmenter));
-}
-
-template <class S>
-int with_rejector(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
-                  std::optional<SequenceFrame> f, S segmenter = {}) {
-  if (a.rejector == "none") return with_backend<S, NoRejector>(a, d, s, c, std::move(f), std::move(segmenter));
-  if (a.rejector == "epipolar") {
-    return with_backend<S, EpipolarRejector>(a, d, s, c, std::move(f), std::move(segmenter));
-  }
-  if (a.rejector == "mask+epipolar") {
-    return with_backend<S, ChainedRejector<MaskRejector, EpipolarRejector>>(a, d, s, c, std::move(f),
-                                                                             std::move(segmenter));
-  }
-  return with_backend<S, MaskRejector>(a, d, s, c, std::move(f), std::move(segmenter));
-}
-
-// The three networks are one type with different options, so they share one System instantiation.
-OnnxSegmenter::Options network_options(const Arguments& a) {
-  if (a.segmenter == "ternausnet") return ternausnet16_options(a.model);
-  if (a.segmenter == "icnet") return icnet_options(a.model);
-  return fcn8s_options(a.model);
-}
-
-int dispatch(const Arguments& a, const SlamAppDefaults& d, AnySequence& s, const CameraSettings& c,
-             std::optional<SequenceFrame> f) {
-  if (a.segmenter == "none") return with_rejector<NoSegmenter>(a, d, s, c, std::move(f));
-  if (a.segmenter == "endoscope") return with_rejector<EndoscopeSegmenter>(a, d, s, c, std::move(f));
-  if (a.segmenter == "motion") return with_rejector<MotionSegmenter>(a, d, s, c, std::move(f));
-  if (a.segmenter == "underwater") return with_rejector<UnderwaterSegmenter>(a, d, s, c, std::move(f));
-  if (a.segmenter == "ternausnet" || a.segmenter == "icnet" || a.segmenter == "fcn8s") {
-    return with_rejector(a, d, s, c, std::move(f), OnnxSegmenter(network_options(a)));
-  }
-  return with_rejector<GroundTruthMasks>(a, d, s, c, std::move(f));
-}
-
 }  // namespace
 
 int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
@@ -537,7 +495,8 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
       settings.camera.width = first->image.cols;
       settings.camera.height = first->image.rows;
     }
-    return dispatch(arguments, defaults, sequence, settings, std::move(first));
+    if (arguments.backend == "none") return run<NoBackend>(arguments, defaults, sequence, settings, std::move(first));
+    return run<CeresBackend>(arguments, defaults, sequence, settings, std::move(first));
   } catch (const InputError& e) {
     std::cerr << defaults.program << ": " << e.what() << "\n";
     return 1;

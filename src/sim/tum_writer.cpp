@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "maskslam/error.hpp"
-#include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/trajectory_io.hpp"
+#include "maskslam/preset_choices.hpp"
 
 namespace maskslam {
 
@@ -102,8 +102,13 @@ void write_tum_sequence(const World& world, const std::string& directory,
   settings.camera = world.camera();
   settings.fps = world.options().fps;
   settings.rgb = true;
-  // The budget driving_config() sets too, for the datasets' users who read it from here.
-  if (world.name() == "driving") settings.orb.n_features = kRoadSceneFeatures;
+  // The feature budget of the world's preset, if it has one of its own, for the datasets' users who read it here.
+  for (const PresetChoice& preset : preset_choices()) {
+    const int n_features = preset.config().extractor.n_features;
+    if (preset.name == world.name() && n_features != SystemConfig{}.extractor.n_features) {
+      settings.orb.n_features = n_features;
+    }
+  }
   write_settings(root + "camera.yaml", settings);
 }
 

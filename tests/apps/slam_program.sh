@@ -69,6 +69,26 @@ code=0
 grep -q '"orb_features": 2000, "mask_support_radius": 5,' "$work/run_preset/report.json" ||
   fail "a settings file without nFeatures replaced the preset, or its maskSupportRadius was not used"
 grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
+# maskslam-slam --preset driving is driving_slam: the same run, the same outputs.
+code=0
+"$bin/maskslam-slam" --preset driving --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" \
+  --deterministic --quiet --max-frames 3 --mask-dilation 4 --out "$work/run_generic" > /dev/null 2>&1 || code=$?
+[ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "maskslam-slam --preset driving exited with $code"
+grep -q '"preset": "driving",' "$work/run_generic/report.json" || fail "report.json does not name the preset"
+grep -q '"segmenter": "motion", "rejector": "mask", "backend": "ceres", "mask_dilation": 4,' "$work/run_generic/report.json" ||
+  fail "maskslam-slam --preset driving did not take the driving preset's policies"
+grep -q '"orb_features": 2000,' "$work/run_generic/report.json" || fail "maskslam-slam --preset driving lost its 2000 features"
+for file in trajectory.txt keyframes.txt map.ply; do
+  cmp -s "$work/run_preset/$file" "$work/run_generic/$file" ||
+    fail "maskslam-slam --preset driving wrote another $file than driving_slam"
+done
+set +e
+"$bin/maskslam-slam" --preset lunar --dataset "tum:$work/data" --out "$work/bad" > /dev/null 2> "$work/bad_preset"
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "an unknown preset exited with $code, expected 2"
+grep -q "unknown preset lunar (expected endoscope, driving, underwater, generic)" "$work/bad_preset" ||
+  fail "an unknown preset was not refused with the known ones"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"
 # A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.

@@ -1,17 +1,19 @@
 #pragma once
 
-/// The command line shared by the domain programs (examples/endoscope_slam.cpp, driving_slam.cpp,
-/// underwater_slam.cpp):
+/// The command line shared by maskslam-slam (apps/maskslam_slam.cpp) and the domain programs
+/// (examples/endoscope_slam.cpp, driving_slam.cpp, underwater_slam.cpp):
 ///
 ///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
+///       [--preset endoscope|driving|underwater|generic]
 ///       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]
 ///       [--rejector none|mask|epipolar|mask+epipolar]
 ///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
 ///
-/// ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter (segment/network_presets.hpp),
-/// from models/ unless --model names another file.
-///
-/// The runtime choice of policies is mapped onto compile-time System instantiations. Outputs in OUTDIR:
+/// The preset (presets.hpp) gives the segmenter, rejector, backend and SystemConfig; --segmenter,
+/// --rejector and --backend override its choices, and the camera settings file its config
+/// (apply_settings). ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter
+/// (segment/network_presets.hpp), from models/ unless --model names another file. The names map onto
+/// policies through app/policy_registry.hpp. Outputs in OUTDIR:
 /// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json, frames.csv (one row per frame:
 /// exact timestamp, state, tracked points, whether it made a keyframe or waited for a busy mapper to make one,
 /// timings, the FAST corners the mask removed, the median depth and the motion over it, why it was not
@@ -20,18 +22,12 @@
 
 #include <string>
 
-#include "maskslam/slam/system_config.hpp"
-
 namespace maskslam {
 
-/// What a domain program defaults to.
+/// What a program is called and which preset (presets.hpp, find_preset) it runs unless --preset names another.
 struct SlamAppDefaults {
   std::string program;
-  std::string segmenter = "gt";
-  std::string rejector = "mask";
-  std::string backend = "ceres";
-  /// The domain's settings; the command line and the camera settings file override their parts.
-  SystemConfig config;
+  std::string preset = "generic";
 };
 
 /// Runs the program; returns the process exit code: 0 ok, 1 failure such as InputError, 2 bad arguments, 3 the

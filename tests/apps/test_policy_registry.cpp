@@ -1,0 +1,143 @@
+#include <catch2/catch.hpp>
+#include <string>
+
+#include "maskslam/app/policy_registry.hpp"
+#include "maskslam/error.hpp"
+#include "maskslam/presets.hpp"
+#include "maskslam/sim/synthetic_sequence.hpp"
+#include "maskslam/testing/rejector_conformance.hpp"
+#include "maskslam/testing/segmenter_conformance.hpp"
+
+using namespace maskslam;
+
+namespace {
+
+// Thrown message of `call`, or "" when it does not throw InputError.
+template <class F>
+std::string input_error_of(F call) {
+  try {
+    call();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+template <class P>
+void check_preset_names_its_types() {
+  INFO("preset " << P::name);
+  CHECK(make_segmenter(P::segmenter).template target<typename P::Segmenter>() != nullptr);
+  CHECK(make_rejector(P::rejector).template target<typename P::Rejector>() != nullptr);
+  const PresetChoice& choice = find_preset(P::name);
+  CHECK(choice.segmenter == P::segmenter);
+  CHECK(choice.rejector == P::rejector);
+  CHECK(choice.backend == P::backend);
+  CHECK(choice.config().extractor.n_features == P::config().extractor.n_features);
+  CHECK(choice.config().mapper.max_parallax_cosine == P::config().mapper.max_parallax_cosine);
+}
+
+template <class Slam>
+Trajectory run(const World& world, Slam& slam) {
+  SyntheticSequence sequence(world);
+  while (const auto frame = sequence.next()) slam.track(*frame);
+  slam.finish();
+  return slam.trajectory();
+}
+
+}  // namespace
+
+TEST_CASE("Every segmenter the registry names passes the conformance suite", "[app][registry]") {
+  const auto frames = testing::conformance_frames();
+  for (std::string_view name : segmenter_names()) {
+    const auto report = testing::check_segmenter_conformance([name] { return make_segmenter(name); }, frames);
+    INFO(name << ": " << report.summary());
+    CHECK(report.passed());
+  }
+}
+
+TEST_CASE("A registry segmenter gives the masks of the segmenter it holds", "[app][registry]") {
+  const auto frames = testing::conformance_frames();
+  AnySegmenter any = make_segmenter("motion");
+  MotionSegmenter direct;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const SegmentationInput input{frames[i].image, double(i), &frames[i].ground_truth_mask};
+    const cv::Mat a = any.segment(input);
+    const cv::Mat b = direct.segment(input);
+    CHECK(cv::countNonZero(a != b) == 0);
+  }
+  CHECK(any.target<MotionSegmenter>() != nullptr);
+  CHECK(any.target<EndoscopeSegmenter>() == nullptr);
+}
+
+TEST_CASE("Every rejector the registry names passes the conformance suite", "[app][registry]") {
+  for (std::string_view name : rejector_names()) {
+    INFO(name);
+    testing::check_rejector_conformance(make_rejector(name, {.dilation_radius = 3}));
+  }
+}
+
+TEST_CASE("A registry rejector asks the extractor to avoid what its mask stage drops, and nothing else",
+          "[app][registry]") {
+  cv::Mat mask(60, 80, CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(20, 10, 30, 25)).setTo(255);
+  const cv::Mat expected = MaskRejector({.dilation_radius = 3}).extraction_mask(mask);
+  for (const char* name : {"mask", "mask+epipolar"}) {
+    INFO(name);
+    const cv::Mat avoided = make_rejector(name, {.dilation_radius = 3}).extraction_mask(mask);
+    REQUIRE(avoided.size() == mask.size());
+    CHECK(cv::countNonZero(avoided != expected) == 0);
+  }
+  // Empty: System then extracts without a mask, as with these rejectors as template arguments.
+  CHECK(make_rejector("none").extraction_mask(mask).empty());
+  CHECK(make_rejector("epipolar").extraction_mask(mask).empty());
+}
+
+TEST_CASE("An unknown name or a misplaced model is refused with the names that exist", "[app][registry]") {
+  CHECK(input_error_of([] { make_segmenter("segformer"); }) ==
+        "unknown segmenter segformer (expected none, gt, endoscope, motion, underwater, ternausnet, icnet, fcn8s)");
+  CHECK(input_error_of([] { make_rejector("depth"); }) ==
+        "unknown rejector depth (expected none, mask, epipolar, mask+epipolar)");
+  CHECK(input_error_of([] { make_segmenter("endoscope", "net.onnx"); }).find("network segmenters only") !=
+        std::string::npos);
+  CHECK(input_error_of([] { make_segmenter("icnet", "/no/such/model.onnx"); }).find("/no/such/model.onnx") !=
+        std::string::npos);
+  CHECK(input_error_of([] { find_preset("lunar"); }) ==
+        "unknown preset lunar (the presets are endoscope, driving, underwater, generic)");
+  CHECK(input_error_of([] { make_rejector("mask", {.dilation_radius = -1}); }).find("dilation_radius") !=
+        std::string::npos);
+}
+
+TEST_CASE("Each preset's names make exactly the policy types it declares", "[app][registry]") {
+  check_preset_names_its_types<EndoscopePreset>();
+  check_preset_names_its_types<DrivingPreset>();
+  check_preset_names_its_types<UnderwaterPreset>();
+  check_preset_names_its_types<GenericPreset>();
+  CHECK(preset_choices().size() == 4);
+}
+
+TEST_CASE("A System of registry policies tracks exactly as the System of the same policies as types",
+          "[app][registry]") {
+  WorldOptions options;
+  options.width = 320;
+  options.height = 240;
+  options.frames = 60;
+  options.moving_objects = true;
+  const World world = make_world("endoscope", options);
+  SystemConfig config = EndoscopePreset::config();
+  config.deterministic = true;
+  config.fps = world.options().fps;
+  config.extractor.n_features = 600;
+
+  RuntimeSlam<CeresBackend> runtime(world.camera(), config, make_segmenter("gt"),
+                                    make_rejector("mask+epipolar", {.dilation_radius = 2}));
+  System<GroundTruthMasks, ChainedRejector<MaskRejector, EpipolarRejector>, CeresBackend> typed(
+      world.camera(), config, GroundTruthMasks{}, {MaskRejector({.dilation_radius = 2}), EpipolarRejector{}});
+  const Trajectory a = run(world, runtime);
+  const Trajectory b = run(world, typed);
+  REQUIRE(a.size() > 30);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].timestamp == b[i].timestamp);
+    CHECK(a[i].T_world_camera.matrix() == b[i].T_world_camera.matrix());
+  }
+}
