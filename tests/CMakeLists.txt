@@ -63,6 +63,9 @@ add_test(NAME slam_program
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/apps/slam_program.sh ${PROJECT_BINARY_DIR}/bin
     ${PROJECT_BINARY_DIR}/slam_program_check)
 set_tests_properties(slam_program PROPERTIES TIMEOUT ${test_timeout})
+add_test(NAME bad_inputs
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/apps/bad_inputs.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_BINARY_DIR}/bad_inputs_check)
+set_tests_properties(bad_inputs PROPERTIES TIMEOUT ${test_timeout})
 
 # The training tools: a few steps of every architecture must lower the loss and export an ONNX file that
 # cv2.dnn loads and that matches torch. Python is not instrumented, so the sanitizer build skips it.

@@ -2,18 +2,16 @@
 
 #include <unistd.h>
 
+#include <csignal>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
-#include <map>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -29,10 +27,10 @@
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/io/dataset.hpp"
 #include "maskslam/io/settings_yaml.hpp"
-#include "maskslam/io/text_records.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
+#include "run_outputs.hpp"
 
 namespace maskslam {
 namespace {
@@ -50,6 +48,7 @@ struct Arguments {
   bool deterministic = false;
   bool loop_closing = true;
   bool quiet = false;
+  bool strict = false;
   long max_frames = -1;
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
@@ -78,12 +77,15 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
-         "       [--max-frames N] [--quiet] --out OUTDIR\n"
+         "       [--max-frames N] [--strict] [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
          "--segmenter, --rejector and --backend then override its choices.\n"
-         "exit code: 0 done, 1 bad input (dataset, settings, model), 2 bad arguments, 3 fewer than "
+         "An unreadable frame is skipped with a warning; --strict makes it an error.\n"
+         "exit code: 0 done, 1 bad input (dataset, settings, model, output directory) or an error during the run\n"
+         "           (the outputs then hold what was tracked before it), 2 bad arguments, 3 fewer than "
       << kMinTrackedPercent << " % of the frames tracked\n"
-         "           (the run failed; its outputs are written all the same)\n";
+         "           (the run failed; its outputs are written all the same), 128 + N stopped by signal N\n"
+         "           (SIGINT, SIGTERM: tracking stops, the outputs are written; a second signal ends it at once)\n";
 }
 
 long count(const std::string& option, const std::string& text) {
@@ -118,6 +120,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--deterministic") a.deterministic = true;
     else if (arg == "--no-loop-closing") a.loop_closing = false;
     else if (arg == "--quiet") a.quiet = true;
+    else if (arg == "--strict") a.strict = true;
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
     else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
     else {
@@ -151,75 +154,12 @@ std::string settings_path(const Arguments& a) {
   if (!a.settings.empty()) return a.settings;
   const auto colon = a.dataset.find(':');
   if (colon != std::string::npos && a.dataset.substr(0, colon) == "tum") {
-    const std::filesystem::path candidate = std::filesystem::path(a.dataset.substr(colon + 1)) / "camera.yaml";
+    const std::filesystem::path folder(a.dataset.substr(colon + 1));
+    if (!std::filesystem::is_directory(folder)) throw InputError("no such dataset folder", folder.string());
+    const std::filesystem::path candidate = folder / "camera.yaml";
     if (std::filesystem::exists(candidate)) return candidate.string();
   }
   throw UsageError("--settings is required for " + a.dataset);
-}
-
-struct FrameStats {
-  double timestamp = 0.0;
-  TrackResult result;
-  /// The camera's move since the previous frame over this frame's median depth (measure_motion); empty
-  /// unless both are tracked in the same corrected map.
-  std::optional<double> motion_over_depth;
-};
-
-// One row per input frame, so that a user can see where and why tracking failed. Timestamps are written
-// exactly, as trajectory.txt's (EuRoC's times in seconds have 16 digits), the other figures to 9 digits.
-void write_frame_log(const std::filesystem::path& path, const std::vector<FrameStats>& stats) {
-  std::ofstream out(path);
-  if (!out) throw InputError("cannot write", path.string());
-  out << "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,"
-         "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,"
-         "corners_detected,corners_masked,median_depth,motion_over_depth,reason\n";
-  out << std::setprecision(9);
-  for (const FrameStats& s : stats) {
-    const TrackResult& r = s.result;
-    std::string reason = r.reason;
-    std::replace(reason.begin(), reason.end(), '"', '\'');
-    out << detail::exact_decimal(s.timestamp) << ',' << to_string(r.state) << ',' << r.tracked_points << ','
-        << r.keypoints_extracted << ',' << r.keypoints_rejected << ',' << int(r.new_keyframe) << ','
-        << int(r.keyframe_deferred) << ',' << r.segmentation_ms << ',' << r.extraction_ms << ',' << r.tracking_ms
-        << ',' << r.mapping_ms << ',' << r.total_ms << ',' << r.local_keyframes << ',' << r.local_points_in_view
-        << ',' << r.corners_detected << ',' << r.corners_masked << ',' << r.median_depth << ',';
-    if (s.motion_over_depth) out << *s.motion_over_depth;
-    out << ",\"" << reason << "\"\n";
-  }
-}
-
-// The camera's move between consecutive tracked frames against the depth of what it sees: a scale-free
-// per-frame motion that a diverging track inflates (or, locked onto a thing moving with it, deflates).
-// A loop correction counted at frame i - 1 or i may have landed between the two poses (its thread runs
-// beside tracking; inline it runs after the frame), so those steps are left out.
-void measure_motion(std::vector<FrameStats>& stats) {
-  for (std::size_t i = 1; i < stats.size(); ++i) {
-    const TrackResult& previous = stats[i - 1].result;
-    const TrackResult& current = stats[i].result;
-    if (!previous.T_world_camera || !current.T_world_camera || !(current.median_depth > 0)) continue;
-    if (current.map_corrections != previous.map_corrections) continue;
-    if (i >= 2 && previous.map_corrections != stats[i - 2].result.map_corrections) continue;
-    const double step = (current.T_world_camera->translation() - previous.T_world_camera->translation()).norm();
-    stats[i].motion_over_depth = step / current.median_depth;
-  }
-}
-
-// A JSON string literal of `text`.
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
-      out += escaped;
-    } else {
-      out += c;
-    }
-  }
-  return out + '"';
 }
 
 std::string percent_text(double percent) {
@@ -234,58 +174,6 @@ double median_of(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-void write_ply(const std::filesystem::path& path, const Map& map) {
-  std::ofstream out(path);
-  if (!out) throw InputError("cannot write", path.string());
-  out << "ply\nformat ascii 1.0\nelement vertex " << map.point_count()
-      << "\nproperty float x\nproperty float y\nproperty float z\n"
-         "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n";
-  out << std::setprecision(9);
-  for (const auto& [id, point] : map.points()) {
-    const Eigen::Vector3d& p = point.position_world;
-    out << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << int(point.colour_bgr[2]) << ' ' << int(point.colour_bgr[1])
-        << ' ' << int(point.colour_bgr[0]) << '\n';
-  }
-}
-
-// Top view (x right, z up the picture) of the ground truth and of the estimate mapped into its frame.
-void write_plot(const std::filesystem::path& path, const Trajectory& ground_truth, const Trajectory& estimate,
-                const std::optional<Sim3d>& T_gt_est) {
-  std::vector<Eigen::Vector2d> gt, est;
-  for (const StampedPose& p : ground_truth) gt.emplace_back(p.T_world_camera.translation().x(), p.T_world_camera.translation().z());
-  for (const StampedPose& p : estimate) {
-    Eigen::Vector3d c = p.T_world_camera.translation();
-    if (T_gt_est) c = *T_gt_est * c;
-    est.emplace_back(c.x(), c.z());
-  }
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (const auto* points : {&gt, &est}) {
-    for (const Eigen::Vector2d& p : *points) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  }
-  constexpr int kSize = 800;
-  constexpr int kMargin = 40;
-  cv::Mat image(kSize, kSize, CV_8UC3, cv::Scalar(255, 255, 255));
-  const double extent = std::max({hi.x() - lo.x(), hi.y() - lo.y(), 1e-9});
-  const auto to_pixel = [&](const Eigen::Vector2d& p) {
-    const double s = (kSize - 2 * kMargin) / extent;
-    return cv::Point(int(kMargin + (p.x() - lo.x()) * s), int(kSize - kMargin - (p.y() - lo.y()) * s));
-  };
-  const auto draw = [&](const std::vector<Eigen::Vector2d>& points, const cv::Scalar& colour) {
-    std::vector<cv::Point> pixels;
-    for (const Eigen::Vector2d& p : points) pixels.push_back(to_pixel(p));
-    if (pixels.size() >= 2) cv::polylines(image, pixels, false, colour, 2, cv::LINE_AA);
-  };
-  draw(gt, cv::Scalar(60, 160, 60));
-  draw(est, cv::Scalar(40, 40, 220));
-  cv::putText(image, "ground truth", {kMargin, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(60, 160, 60), 2);
-  cv::putText(image, T_gt_est ? "estimate (Sim3-aligned)" : "estimate", {kMargin + 170, 25}, cv::FONT_HERSHEY_SIMPLEX,
-              0.6, cv::Scalar(40, 40, 220), 2);
-  if (!cv::imwrite(path.string(), image)) throw InputError("cannot write", path.string());
-}
-
 void progress(std::size_t done, std::optional<std::size_t> total, const TrackResult& r) {
   std::fprintf(stderr, "\r%zu", done);
   if (total) std::fprintf(stderr, "/%zu", *total);
@@ -293,43 +181,71 @@ void progress(std::size_t done, std::optional<std::size_t> total, const TrackRes
   std::fflush(stderr);
 }
 
-template <class B>
-int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
-        std::optional<SequenceFrame> first) {
-  SystemConfig config = apply_settings(settings, find_preset(a.preset).config());
-  config.deterministic = a.deterministic;
-  config.loop.enabled = config.loop.enabled && a.loop_closing;
-  config.vocabulary_path = a.vocabulary;
-  RuntimeSlam<B> slam(settings.camera, config, make_segmenter(a.segmenter, a.model),
-                      make_rejector(a.rejector, {.dilation_radius = a.mask_dilation}));
+// Set by SIGINT or SIGTERM: the run stops after the frame at hand, writes what it has, finishes (global BA)
+// and writes again. The handler resets itself (SA_RESETHAND), so a second signal ends the process at once
+// with the outputs of the first already in place.
+volatile std::sig_atomic_t g_stop_signal = 0;
 
-  // Warned before the run, so that a user waiting on a long sequence sees a suspect calibration at once.
-  std::vector<std::string> warnings = intrinsics_warnings(settings.camera);
-  for (const std::string& w : warnings) std::cerr << defaults.program << ": warning: " << w << "\n";
-  const std::size_t calibration_warnings = warnings.size();
+extern "C" void on_stop_signal(int signal) { g_stop_signal = signal; }
 
-  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
-  std::vector<FrameStats> stats;
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// An input frame the dataset could not give (unreadable or truncated image, a size unlike the first's).
+struct SkippedFrame {
+  std::size_t index = 0;
+  std::string error;
+};
+
+// What a run did, kept apart from the System so that the outputs can be written at any point.
+struct RunRecord {
+  std::vector<app::FrameStats> stats;
   Trajectory ground_truth;
-  std::optional<SequenceFrame> frame = std::move(first);
-  while (frame && (a.max_frames < 0 || long(stats.size()) < a.max_frames)) {
-    if (frame->T_world_camera) ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
-    const TrackResult r = slam.track(*frame);
-    stats.push_back({frame->timestamp, r, std::nullopt});
-    if (show_progress) progress(stats.size(), sequence.size(), r);
-    frame = sequence.next();
-  }
-  if (show_progress) std::fprintf(stderr, "\n");
-  slam.finish();
-  measure_motion(stats);
+  std::vector<SkippedFrame> skipped;
+  std::size_t frames_read = 0;
+  /// What ended the run early: an error (exit code 1) or a signal (128 + signal).
+  std::optional<std::string> error;
+  int signal = 0;
+  bool finished = false;
+};
 
-  const std::filesystem::path out(a.out);
-  std::filesystem::create_directories(out);
+// The next frame the dataset can give. Without --strict an unreadable frame is skipped with a warning (the
+// Sequence contract moves past it); --strict makes it the run's error.
+std::optional<SequenceFrame> next_frame(AnySequence& sequence, const Arguments& a, const std::string& program,
+                                        RunRecord& record) {
+  // A reader that failed this often in a row is broken rather than meeting a few bad files.
+  constexpr int kMaxFailuresInARow = 1000;
+  for (int failures = 0;; ++failures) {
+    try {
+      std::optional<SequenceFrame> frame = sequence.next();
+      if (frame) ++record.frames_read;
+      return frame;
+    } catch (const InputError& e) {
+      if (a.strict || failures >= kMaxFailuresInARow) throw;
+      record.skipped.push_back({record.frames_read++, e.what()});
+      std::cerr << program << ": warning: frame " << record.skipped.back().index << " skipped: " << e.what() << "\n";
+    }
+  }
+}
+
+template <class B>
+void write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+                   const RuntimeSlam<B>& slam, const RunRecord& record, std::vector<std::string> warnings,
+                   std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
+  const std::vector<app::FrameStats>& stats = record.stats;
+  const Trajectory& ground_truth = record.ground_truth;
   const Trajectory trajectory = slam.trajectory();
-  write_tum_trajectory((out / "trajectory.txt").string(), trajectory);
-  write_tum_trajectory((out / "keyframes.txt").string(), slam.keyframe_trajectory());
-  write_ply(out / "map.ply", slam.map());
-  write_frame_log(out / "frames.csv", stats);
+  outputs.flush();
+  outputs.commit_file("trajectory.txt", [&](const std::string& path) { write_tum_trajectory(path, trajectory); });
+  outputs.commit_file("keyframes.txt",
+                      [&](const std::string& path) { write_tum_trajectory(path, slam.keyframe_trajectory()); });
+  outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
 
   std::optional<AteResult> ate;
   std::optional<RpeResult> rpe;
@@ -341,13 +257,14 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
       std::cerr << defaults.program << ": no trajectory error: " << e.what() << "\n";
     }
   }
-  write_plot(out / "trajectory.png", ground_truth, trajectory,
-             ate ? std::optional<Sim3d>(ate->T_gt_est) : std::optional<Sim3d>());
+  outputs.commit_file("trajectory.png", [&](const std::string& path) {
+    app::write_plot(path, ground_truth, trajectory, ate ? std::optional<Sim3d>(ate->T_gt_est) : std::optional<Sim3d>());
+  });
 
   std::size_t tracked = 0;
   std::size_t deferred = 0;
   std::vector<double> tracking_ms;
-  for (const FrameStats& s : stats) {
+  for (const app::FrameStats& s : stats) {
     tracked += s.result.state == TrackingState::Ok;
     deferred += s.result.keyframe_deferred;
     tracking_ms.push_back(s.result.tracking_ms);
@@ -373,7 +290,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
     }
   }
   std::vector<std::optional<double>> motion;
-  for (const FrameStats& s : stats) motion.push_back(s.motion_over_depth);
+  for (const app::FrameStats& s : stats) motion.push_back(s.motion_over_depth);
   const MotionJumps jumps = find_motion_jumps(motion);
   if (jumps.flagged()) {
     std::ostringstream text;
@@ -383,6 +300,15 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
          << jumps.worst_index << "): tracking may be diverging (moving things taken for the static world?)";
     warnings.push_back(text.str());
   }
+  if (!record.skipped.empty()) {
+    warnings.push_back(std::to_string(record.skipped.size()) + " of " + std::to_string(record.frames_read) +
+                       " input frames could not be read and were skipped (report.json's skipped_frames)");
+  }
+  if (record.signal) {
+    warnings.push_back("stopped by signal " + std::to_string(record.signal) + " after " + std::to_string(stats.size()) +
+                       " frames" + (record.finished ? "" : ", before the final global bundle adjustment"));
+  }
+  if (record.error) warnings.push_back("the run ended early: " + *record.error);
   if (run_failed) {
     std::ostringstream text;
     text << "only " << tracked << " of " << stats.size() << " frames tracked (" << percent_text(tracked_percent)
@@ -390,80 +316,149 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
     warnings.push_back(text.str());
   }
 
-  std::ofstream json(out / "report.json");
-  json << std::setprecision(10) << "{\n"
-       << "  \"program\": \"" << defaults.program << "\",\n"
-       << "  \"dataset\": " << json_string(a.dataset) << ",\n"
-       << "  \"preset\": \"" << a.preset << "\",\n"
-       << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
-       << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
-       << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
-       << "  \"orb_features\": " << config.extractor.n_features << ", \"mask_support_radius\": "
-       << config.extractor.mask_support_radius << ",\n"
-       << "  \"frames\": " << stats.size() << ",\n"
-       << "  \"tracked_frames\": " << tracked << ",\n"
-       << "  \"tracked_percent\": " << tracked_percent << ",\n"
-       << "  \"run_failed\": " << (run_failed ? "true" : "false") << ",\n"
-       << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
-       << "  \"keyframes_deferred\": " << deferred << ",\n"
-       << "  \"map_points\": " << slam.map().point_count() << ",\n"
-       << "  \"loops_closed\": [";
-  const std::vector<LoopClosure>& loops = slam.loop_closer().closures();
-  for (std::size_t i = 0; i < loops.size(); ++i) {
-    json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop
-         << ", \"scale\": " << loops[i].S_current_loop.scale() << ", \"sim3_inliers\": " << loops[i].sim3_inliers
-         << ", \"loop_matches\": " << loops[i].loop_matches << "}";
-  }
-  json << "],\n"
-       << "  \"initialization_frame\": ";
-  if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
-  json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
-  const auto array = [&](const char* name, auto get) {
-    json << "  \"" << name << "\": [";
-    for (std::size_t i = 0; i < stats.size(); ++i) json << (i ? "," : "") << get(stats[i]);
+  outputs.commit("report.json", [&](std::ostream& json) {
+    json << std::setprecision(10) << "{\n"
+         << "  \"program\": \"" << defaults.program << "\",\n"
+         << "  \"dataset\": " << app::json_string(a.dataset) << ",\n"
+         << "  \"preset\": \"" << a.preset << "\",\n"
+         << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
+         << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
+         << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
+         << "  \"orb_features\": " << config.extractor.n_features << ", \"mask_support_radius\": "
+         << config.extractor.mask_support_radius << ",\n"
+         << "  \"frames\": " << stats.size() << ",\n"
+         << "  \"tracked_frames\": " << tracked << ",\n"
+         << "  \"tracked_percent\": " << tracked_percent << ",\n"
+         << "  \"run_failed\": " << (run_failed ? "true" : "false") << ",\n"
+         << "  \"finished\": " << (record.finished ? "true" : "false") << ",\n"
+         << "  \"stopped_by_signal\": ";
+    if (record.signal) json << record.signal; else json << "null";
+    json << ",\n  \"error\": " << (record.error ? app::json_string(*record.error) : std::string("null")) << ",\n"
+         << "  \"skipped_frames\": [";
+    for (std::size_t i = 0; i < record.skipped.size(); ++i) {
+      json << (i ? ", " : "") << "{\"input_frame\": " << record.skipped[i].index
+           << ", \"error\": " << app::json_string(record.skipped[i].error) << "}";
+    }
+    json << "],\n"
+         << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
+         << "  \"keyframes_deferred\": " << deferred << ",\n"
+         << "  \"map_points\": " << slam.map().point_count() << ",\n"
+         << "  \"loops_closed\": [";
+    const std::vector<LoopClosure>& loops = slam.loop_closer().closures();
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop
+           << ", \"scale\": " << loops[i].S_current_loop.scale() << ", \"sim3_inliers\": " << loops[i].sim3_inliers
+           << ", \"loop_matches\": " << loops[i].loop_matches << "}";
+    }
+    json << "],\n"
+         << "  \"initialization_frame\": ";
+    if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
+    json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
+    const auto array = [&](const char* name, auto get) {
+      json << "  \"" << name << "\": [";
+      for (std::size_t i = 0; i < stats.size(); ++i) json << (i ? "," : "") << get(stats[i]);
+      json << "],\n";
+    };
+    array("keypoints_extracted", [](const app::FrameStats& s) { return s.result.keypoints_extracted; });
+    array("keypoints_rejected", [](const app::FrameStats& s) { return s.result.keypoints_rejected; });
+    array("corners_detected", [](const app::FrameStats& s) { return s.result.corners_detected; });
+    array("corners_masked", [](const app::FrameStats& s) { return s.result.corners_masked; });
+    json << "  \"ground_truth_frames\": " << ground_truth.size() << ",\n";
+    if (ate) {
+      json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
+           << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n
+           << ", \"alignment\": \"sim3\"},\n"
+           << "  \"ate_coverage_percent\": " << *ate_coverage << ",\n";
+    } else {
+      json << "  \"ate\": null,\n  \"ate_coverage_percent\": null,\n";
+    }
+    json << "  \"drift\": {\"flagged\": " << (jumps.flagged() ? "true" : "false") << ", \"steps\": " << jumps.steps
+         << ", \"median_motion_over_depth\": " << jumps.median << ", \"worst_ratio\": " << jumps.worst_ratio
+         << ", \"worst_frame\": " << jumps.worst_index << ", \"jump_frames\": [";
+    for (std::size_t i = 0; i < jumps.indices.size(); ++i) json << (i ? "," : "") << jumps.indices[i];
+    json << "]},\n";
+    json << "  \"warnings\": [";
+    for (std::size_t i = 0; i < warnings.size(); ++i) json << (i ? ", " : "") << app::json_string(warnings[i]);
     json << "],\n";
-  };
-  array("keypoints_extracted", [](const FrameStats& s) { return s.result.keypoints_extracted; });
-  array("keypoints_rejected", [](const FrameStats& s) { return s.result.keypoints_rejected; });
-  array("corners_detected", [](const FrameStats& s) { return s.result.corners_detected; });
-  array("corners_masked", [](const FrameStats& s) { return s.result.corners_masked; });
-  json << "  \"ground_truth_frames\": " << ground_truth.size() << ",\n";
-  if (ate) {
-    json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
-         << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n
-         << ", \"alignment\": \"sim3\"},\n"
-         << "  \"ate_coverage_percent\": " << *ate_coverage << ",\n";
-  } else {
-    json << "  \"ate\": null,\n  \"ate_coverage_percent\": null,\n";
-  }
-  json << "  \"drift\": {\"flagged\": " << (jumps.flagged() ? "true" : "false") << ", \"steps\": " << jumps.steps
-       << ", \"median_motion_over_depth\": " << jumps.median << ", \"worst_ratio\": " << jumps.worst_ratio
-       << ", \"worst_frame\": " << jumps.worst_index << ", \"jump_frames\": [";
-  for (std::size_t i = 0; i < jumps.indices.size(); ++i) json << (i ? "," : "") << jumps.indices[i];
-  json << "]},\n";
-  json << "  \"warnings\": [";
-  for (std::size_t i = 0; i < warnings.size(); ++i) json << (i ? ", " : "") << json_string(warnings[i]);
-  json << "],\n";
-  if (rpe) {
-    json << "  \"rpe\": {\"translation_rmse\": " << rpe->translation.rmse << ", \"rotation_rmse_rad\": "
-         << rpe->rotation.rmse << "}\n";
-  } else {
-    json << "  \"rpe\": null\n";
-  }
-  json << "}\n";
+    if (rpe) {
+      json << "  \"rpe\": {\"translation_rmse\": " << rpe->translation.rmse << ", \"rotation_rmse_rad\": "
+           << rpe->rotation.rmse << "}\n";
+    } else {
+      json << "  \"rpe\": null\n";
+    }
+    json << "}\n";
+  });
+  if (!final) return;
+  outputs.close_frame_log();
 
   std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked ("
             << percent_text(tracked_percent) << "), " << slam.map().keyframe_count() << " keyframes, "
-            << slam.map().point_count() << " map points, " << loops.size() << " loops closed, mean tracking "
-            << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
+            << slam.map().point_count() << " map points, " << slam.loop_closer().closures().size()
+            << " loops closed, mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
             << std::defaultfloat << std::setprecision(6);
   if (ate) std::cout << defaults.program << ": " << ate_summary << "\n";
-  std::cout << defaults.program << ": outputs in " << out.string() << "\n";
-  // The intrinsics' warnings were printed before the run.
-  for (std::size_t i = calibration_warnings; i < warnings.size(); ++i) {
+  std::cout << defaults.program << ": outputs in " << outputs.directory().string() << "\n";
+  for (std::size_t i = printed_warnings; i < warnings.size(); ++i) {
     std::cerr << defaults.program << ": warning: " << warnings[i] << "\n";
   }
-  return run_failed ? kExitRunFailed : 0;
+}
+
+// The exit code of a run whose outputs are written.
+int exit_code(const RunRecord& record, const SlamAppDefaults& defaults) {
+  if (record.error) {
+    std::cerr << defaults.program << ": " << *record.error << " (the outputs hold what was tracked before)\n";
+    return 1;
+  }
+  if (record.signal) return 128 + record.signal;
+  std::size_t tracked = 0;
+  for (const app::FrameStats& s : record.stats) tracked += s.result.state == TrackingState::Ok;
+  const double percent = record.stats.empty() ? 0.0 : 100.0 * double(tracked) / double(record.stats.size());
+  return percent < kMinTrackedPercent ? kExitRunFailed : 0;
+}
+
+template <class B>
+int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
+        std::optional<SequenceFrame> first, RunRecord record, app::RunOutputs& outputs, AnySegmenter segmenter,
+        AnyRejector rejector) {
+  SystemConfig config = apply_settings(settings, find_preset(a.preset).config());
+  config.deterministic = a.deterministic;
+  config.loop.enabled = config.loop.enabled && a.loop_closing;
+  config.vocabulary_path = a.vocabulary;
+  RuntimeSlam<B> slam(settings.camera, config, std::move(segmenter), std::move(rejector));
+
+  // Warned before the run, so that a user waiting on a long sequence sees a suspect calibration at once.
+  const std::vector<std::string> warnings = intrinsics_warnings(settings.camera);
+  for (const std::string& w : warnings) std::cerr << defaults.program << ": warning: " << w << "\n";
+
+  const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
+  std::optional<SequenceFrame> frame = std::move(first);
+  try {
+    while (frame && (a.max_frames < 0 || long(record.stats.size()) < a.max_frames)) {
+      const TrackResult r = slam.track(*frame);
+      if (frame->T_world_camera) record.ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
+      record.stats.push_back({frame->timestamp, r, std::nullopt});
+      record.stats.back().motion_over_depth = app::motion_over_depth(record.stats, record.stats.size() - 1);
+      outputs.append(record.stats.back());
+      if (show_progress) progress(record.stats.size(), sequence.size(), r);
+      if (g_stop_signal) break;
+      frame = next_frame(sequence, a, defaults.program, record);
+    }
+  } catch (const std::exception& e) {
+    record.error = e.what();
+  }
+  if (show_progress) std::fprintf(stderr, "\n");
+  record.signal = g_stop_signal;
+  // Stopped by a signal, the outputs are written before the global bundle adjustment too, so that a second
+  // signal during it loses nothing.
+  if (record.signal) write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, false);
+  try {
+    slam.finish();
+    record.finished = true;
+  } catch (const std::exception& e) {
+    if (!record.error) record.error = e.what();
+  }
+  write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, true);
+  return exit_code(record, defaults);
 }
 
 }  // namespace
@@ -485,19 +480,31 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
   // One thread in all, reading included: OpenCV's pool would otherwise start with the first image read.
   if (arguments.deterministic) cv::setNumThreads(1);
   try {
+    // The policies first: a model that does not load or a dilation out of range leaves no outputs behind.
+    AnySegmenter segmenter = make_segmenter(arguments.segmenter, arguments.model);
+    AnyRejector rejector = make_rejector(arguments.rejector, {.dilation_radius = arguments.mask_dilation});
+    // Checked before the first frame, and cleared of an earlier run's files.
+    app::RunOutputs outputs(arguments.out);
     // A folder of images has no clock of its own: the settings file's Camera.fps spaces its timestamps.
     DatasetOptions dataset_options;
     if (arguments.dataset.starts_with("folder:")) dataset_options.fps = settings.fps;
     AnySequence sequence = open_dataset(arguments.dataset, dataset_options);
-    std::optional<SequenceFrame> first = sequence.next();
-    if (!first) throw InputError("the dataset has no frames", arguments.dataset);
+    RunRecord record;
+    std::optional<SequenceFrame> first = next_frame(sequence, arguments, defaults.program, record);
+    if (!first) throw InputError("the dataset has no frames it can read", arguments.dataset);
     if (settings.camera.width == 0 || settings.camera.height == 0) {
       settings.camera.width = first->image.cols;
       settings.camera.height = first->image.rows;
     }
-    if (arguments.backend == "none") return run<NoBackend>(arguments, defaults, sequence, settings, std::move(first));
-    return run<CeresBackend>(arguments, defaults, sequence, settings, std::move(first));
-  } catch (const InputError& e) {
+    install_stop_handlers();
+    if (arguments.backend == "none") {
+      return run<NoBackend>(arguments, defaults, sequence, settings, std::move(first), std::move(record), outputs,
+                            std::move(segmenter), std::move(rejector));
+    }
+    return run<CeresBackend>(arguments, defaults, sequence, settings, std::move(first), std::move(record), outputs,
+                             std::move(segmenter), std::move(rejector));
+  } catch (const std::exception& e) {
+    // InputError, and whatever else escapes before the run has anything to write (cv::Exception, bad_alloc).
     std::cerr << defaults.program << ": " << e.what() << "\n";
     return 1;
   }

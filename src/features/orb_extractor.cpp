@@ -476,11 +476,15 @@ OrbExtractor::OrbExtractor() : OrbExtractor(Options{}) {}
 
 OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
   const auto reject = [](const std::string& what) { throw InputError("OrbExtractor: " + what); };
-  if (options.n_features <= 0) reject("n_features must be positive, got " + std::to_string(options.n_features));
+  if (options.n_features <= 0 || options.n_features > kMaxOrbFeatures) {
+    reject("n_features must be in 1.." + std::to_string(kMaxOrbFeatures) + ", got " + std::to_string(options.n_features));
+  }
   if (!(options.scale_factor > 1.0) || !std::isfinite(options.scale_factor)) {
     reject("scale_factor must be a finite number above 1, got " + std::to_string(options.scale_factor));
   }
-  if (options.n_levels < 1) reject("n_levels must be at least 1, got " + std::to_string(options.n_levels));
+  if (options.n_levels < 1 || options.n_levels > kMaxOrbLevels) {
+    reject("n_levels must be in 1.." + std::to_string(kMaxOrbLevels) + ", got " + std::to_string(options.n_levels));
+  }
   if (options.ini_th_fast < 1 || options.ini_th_fast > 255) {
     reject("ini_th_fast must be in 1..255, got " + std::to_string(options.ini_th_fast));
   }

@@ -47,14 +47,16 @@ Trajectory read_tum_trajectory(const std::string& path) {
   return read_tum_trajectory(in, path);
 }
 
+void write_tum_pose(std::ostream& out, const StampedPose& pose) {
+  const auto& t = pose.T_world_camera.translation();
+  const auto& q = pose.T_world_camera.quaternion();
+  const double v[8] = {pose.timestamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+  write_line(out, v, 8);
+}
+
 void write_tum_trajectory(std::ostream& out, const Trajectory& trajectory) {
   out << "# timestamp tx ty tz qx qy qz qw\n";
-  for (const auto& pose : trajectory) {
-    const auto& t = pose.T_world_camera.translation();
-    const auto& q = pose.T_world_camera.quaternion();
-    const double v[8] = {pose.timestamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
-    write_line(out, v, 8);
-  }
+  for (const auto& pose : trajectory) write_tum_pose(out, pose);
 }
 
 void write_tum_trajectory(const std::string& path, const Trajectory& trajectory) {

@@ -7,7 +7,8 @@
 ///       [--preset endoscope|driving|underwater|generic]
 ///       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]
 ///       [--rejector none|mask|epipolar|mask+epipolar]
-///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--quiet] --out OUTDIR
+///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--strict] [--quiet]
+///       --out OUTDIR
 ///
 /// The preset (presets.hpp) gives the segmenter, rejector, backend and SystemConfig; --segmenter,
 /// --rejector and --backend override its choices, and the camera settings file its config
@@ -30,10 +31,11 @@ struct SlamAppDefaults {
   std::string preset = "generic";
 };
 
-/// Runs the program; returns the process exit code: 0 ok, 1 failure such as InputError, 2 bad arguments, 3 the
-/// run tracked fewer than 10 % of its frames (none, say), so that a script does not take a failed run for a
-/// result; the outputs are written all the same, report.json with "run_failed": true. Warnings (implausible
-/// intrinsics, an ATE over too few frames, drift) go to stderr and report.json's "warnings".
+/// Runs the program; returns the process exit code: 0 ok, 1 bad input or an error during the run, 2 bad
+/// arguments, 3 the run tracked fewer than 10 % of its frames (none, say), so that a script does not take a
+/// failed run for a result, 128 + N stopped by signal N (SIGINT, SIGTERM). Once the run has started its
+/// outputs are written whatever ends it (docs/slam.md, "What a run reports"). Warnings (implausible
+/// intrinsics, skipped frames, an ATE over too few frames, drift) go to stderr and report.json's "warnings".
 int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv);
 
 }  // namespace maskslam

@@ -47,12 +47,16 @@ struct OrbFeatures {
 /// ORB-SLAM2's feature budget for road scenes (its KITTI settings); n_features' default, 1000, is its budget
 /// for 640x480 indoor cameras.
 inline constexpr int kRoadSceneFeatures = 2000;
+/// Upper bounds of the options, far above any use (ORB-SLAM: 1000-2000 features, 8 levels), so that a typo
+/// in a settings file is an error instead of gigabytes of pyramid and keypoint buffers.
+inline constexpr int kMaxOrbFeatures = 100000;
+inline constexpr int kMaxOrbLevels = 32;
 
 /// Settings of OrbExtractor; the constructor rejects values outside the stated ranges with InputError.
 struct OrbExtractorOptions {
-  int n_features = 1000;         ///< total budget over all levels, > 0
+  int n_features = 1000;         ///< total budget over all levels, 1..kMaxOrbFeatures
   double scale_factor = 1.2;     ///< ratio between successive levels, > 1
-  int n_levels = 8;              ///< pyramid levels, >= 1
+  int n_levels = 8;              ///< pyramid levels, 1..kMaxOrbLevels
   int ini_th_fast = 20;          ///< FAST threshold tried first, 1..255
   int min_th_fast = 7;           ///< FAST threshold for cells where ini_th_fast finds nothing, 1..ini_th_fast
   int cell_size = 30;            ///< FAST grid cell side in level pixels, >= 8

@@ -30,6 +30,8 @@ Trajectory read_tum_trajectory(std::istream& in, const std::string& source);
 /// Writes a TUM trajectory file with a '#' header line.
 void write_tum_trajectory(const std::string& path, const Trajectory& trajectory);
 void write_tum_trajectory(std::ostream& out, const Trajectory& trajectory);
+/// Writes one TUM line (no header), for a trajectory streamed pose by pose.
+void write_tum_pose(std::ostream& out, const StampedPose& pose);
 
 /// Reads a KITTI pose file. `timestamps` (seconds, e.g. from read_timestamps on times.txt) must have one
 /// entry per pose; when empty, pose i gets timestamp i.

@@ -14,7 +14,7 @@ namespace maskslam {
 
 /// Settings of MaskRejector.
 struct MaskRejectorOptions {
-  /// Grow the mask by this many pixels (a disc), so keypoints on an object's rim, whose patches straddle
+  /// Grow the mask by this many pixels (a disc, at most MaskRejector::kMaxDilationRadius), so keypoints on an object's rim, whose patches straddle
   /// the moving edge, go too. 0 = the mask as it is. OrbExtractor, given this rejector's extraction_mask,
   /// already drops corners whose FAST ring touches it (OrbExtractorOptions::mask_support_radius); growing
   /// the mask also covers a segmenter's error at the rim.
@@ -26,12 +26,16 @@ struct MaskRejectorOptions {
 class MaskRejector {
  public:
   using Options = MaskRejectorOptions;
+  /// keep() scans a disc of this radius around each keypoint: 64 pixels (a tenth of a 640-pixel image) costs
+  /// about 13k tests a keypoint, where 1000 would stall a frame for minutes.
+  static constexpr int kMaxDilationRadius = 64;
 
   MaskRejector() = default;
   /// Throws InputError for a negative dilation radius.
   explicit MaskRejector(const Options& options) : options_(options) {
-    if (options.dilation_radius < 0) {
-      throw InputError("MaskRejector: dilation_radius must be >= 0, got " + std::to_string(options.dilation_radius));
+    if (options.dilation_radius < 0 || options.dilation_radius > kMaxDilationRadius) {
+      throw InputError("MaskRejector: dilation_radius must be in 0.." + std::to_string(kMaxDilationRadius) + ", got " +
+                       std::to_string(options.dilation_radius));
     }
   }
 

@@ -22,6 +22,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <deque>
+#include <exception>
 #include <future>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
@@ -109,9 +110,12 @@ class System {
   /// Tracks one image (CV_8UC1 or CV_8UC3 BGR, of the camera's size; timestamps in seconds, increasing).
   /// `ground_truth_mask` is what GroundTruthMasks hands on. Throws InputError for an image or timestamp
   /// that breaks these rules, or once finish() has been called; a frame that cannot be tracked (blank,
-  /// every keypoint rejected) is reported as Lost or Initializing with the reason, never thrown.
+  /// every keypoint rejected) is reported as Lost or Initializing with the reason, never thrown. What the
+  /// mapper thread threw (a backend's error, say) is rethrown here, and by every later call: the map and
+  /// trajectory stay readable, but the run cannot go on.
   TrackResult track(const cv::Mat& image, double timestamp, const cv::Mat* ground_truth_mask = nullptr) {
     const auto start = std::chrono::steady_clock::now();
+    rethrow_worker_error();
     // After finish() the mapper thread is gone: keyframes would queue unmapped and the map stop growing.
     if (finished_) throw InputError("System::track: the run is finished (finish() was called); start a new System");
     detail::check_track_input(image, timestamp, camera_, previous_timestamp_);
@@ -185,8 +189,9 @@ class System {
       ++keyframes_handed_;
       queue_changed_.notify_one();
       if (config_.wait_for_new_points) {
-        points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_; });
+        points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_ || worker_error_; });
       }
+      if (worker_error_) std::rethrow_exception(worker_error_);
     }
     result.segmentation_ms = segmentation_ms;
     result.extraction_ms = extraction_ms;
@@ -201,12 +206,15 @@ class System {
   }
 
   /// Waits for the mapper to finish its queue, stops it and runs the final global bundle adjustment.
-  /// Call once at the end of a run, before reading the map or the trajectory for evaluation.
+  /// Call once at the end of a run, before reading the map or the trajectory for evaluation. After the
+  /// mapper thread failed it rethrows that error instead (no global adjustment on a map it left half done).
   void finish() {
     stop_mapper();
-    loop_closer_.finish();
-    if (config_.global_ba_at_finish && !finished_) mapper_.optimize_global();
+    const bool first = !finished_;
     finished_ = true;
+    rethrow_worker_error();
+    loop_closer_.finish();
+    if (config_.global_ba_at_finish && first) mapper_.optimize_global();
   }
 
   /// The map. While the mapper thread runs, hold map().mutex() when reading it.
@@ -262,7 +270,25 @@ class System {
     return queue_.empty() && !mapper_busy_;
   }
 
+  void rethrow_worker_error() {
+    std::lock_guard lock(queue_mutex_);
+    if (worker_error_) std::rethrow_exception(worker_error_);
+  }
+
+  // An exception must not leave the thread (std::terminate): it is kept for the caller's next call, and a
+  // track() waiting for this keyframe's points is woken.
   void run_mapper() {
+    try {
+      map_queued_keyframes();
+    } catch (...) {
+      std::lock_guard lock(queue_mutex_);
+      worker_error_ = std::current_exception();
+      mapper_busy_ = false;
+      points_added_.notify_all();
+    }
+  }
+
+  void map_queued_keyframes() {
     std::unique_lock lock(queue_mutex_);
     for (;;) {
       queue_changed_.wait(lock, [this] { return stop_ || !queue_.empty(); });
@@ -326,6 +352,8 @@ class System {
   /// Stops the local bundle adjustment of the keyframe being mapped, when a frame needs a keyframe.
   std::stop_source refinement_stop_;
   bool stop_ = false;
+  /// What escaped the mapper thread, if anything; it ends the thread.
+  std::exception_ptr worker_error_;
 };
 
 }  // namespace maskslam

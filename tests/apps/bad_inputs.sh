@@ -1,0 +1,128 @@
+#!/bin/sh
+# Bad input to the SLAM programs, one case a row: what is given, the exit code, the message, and whether the
+# outputs exist and report.json parses (and says what happened). No case may abort, hang or exit 0 silently.
+#   bad_inputs.sh BIN_DIR WORK_DIR
+set -eu
+bin=$1
+work=$2
+fail() { echo "bad_inputs: $*" >&2; exit 1; }
+rm -rf "$work"
+mkdir -p "$work"
+"$bin/maskslam-synth" --world endoscope --frames 120 --width 320 --height 240 --seed 3 --out "$work/data" > /dev/null
+
+# A copy of the dataset whose 40th image is cut off after 300 bytes.
+cp -r "$work/data" "$work/truncated"
+image=$(awk '!/^#/ { print $2 }' "$work/truncated/rgb.txt" | sed -n 40p)
+head -c 300 "$work/data/$image" > "$work/truncated/$image"
+# One whose every image is unreadable.
+cp -r "$work/data" "$work/unreadable"
+for f in "$work/unreadable"/rgb/*.png; do : > "$f"; done
+# Settings files with an absurd pyramid and feature budget.
+sed 's/^ORBextractor.nLevels: .*/ORBextractor.nLevels: 1000000000/' "$work/data/camera.yaml" > "$work/levels.yaml"
+grep -q '^ORBextractor.nLevels: 1000000000' "$work/levels.yaml" || echo "ORBextractor.nLevels: 1000000000" >> "$work/levels.yaml"
+sed 's/^ORBextractor.nFeatures: .*/ORBextractor.nFeatures: 1000000000/' "$work/data/camera.yaml" > "$work/features.yaml"
+# A dataset folder whose name JSON must escape.
+odd="$work/odd \"quoted\" back\\slash"
+cp -r "$work/data" "$odd"
+touch "$work/a_file"
+
+cases=0
+# case NAME EXPECTED_CODE MESSAGE OUTPUTS(none|report) -- COMMAND...
+case_() {
+  name=$1 expected=$2 message=$3 outputs=$4
+  shift 5
+  cases=$((cases + 1))
+  out="$work/out_$name"
+  set +e
+  "$@" --out "$out" > "$work/$name.stdout" 2> "$work/$name.stderr"
+  code=$?
+  set -e
+  [ "$code" -eq "$expected" ] || fail "$name: exit code $code, expected $expected ($(tail -1 "$work/$name.stderr"))"
+  [ -z "$message" ] || grep -qF -- "$message" "$work/$name.stderr" || fail "$name: stderr lacks '$message': $(cat "$work/$name.stderr")"
+  if [ "$outputs" = report ]; then
+    python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$out/report.json" || fail "$name: report.json does not parse"
+  elif [ -e "$out/report.json" ]; then
+    fail "$name: a report.json for a run that never started"
+  fi
+}
+
+slam="$bin/endoscope_slam"
+case_ unknown_flag 2 "unknown argument --frobnicate" none -- "$slam" --dataset "tum:$work/data" --frobnicate
+case_ unknown_preset 2 "unknown preset lunar" none -- "$bin/maskslam-slam" --dataset "tum:$work/data" --preset lunar
+case_ unknown_segmenter 2 "unknown segmenter segformer (expected none, gt," none -- "$slam" --dataset "tum:$work/data" --segmenter segformer
+case_ huge_dilation 1 "dilation_radius must be in 0..64, got 1000" none -- "$slam" --dataset "tum:$work/data" --mask-dilation 1000
+case_ overflowing_dilation 2 "--mask-dilation takes a count, got 99999999999" none -- "$slam" --dataset "tum:$work/data" --mask-dilation 99999999999
+case_ missing_model 1 "/no/such/net.onnx" none -- "$slam" --dataset "tum:$work/data" --segmenter ternausnet --model /no/such/net.onnx
+case_ model_for_rules 2 "--model needs --segmenter ternausnet, icnet or fcn8s" none -- "$slam" --dataset "tum:$work/data" --model x.onnx
+case_ no_dataset_folder 1 "no such dataset folder" none -- "$slam" --dataset tum:/nonexistent/dataset
+case_ levels 1 "n_levels must be in 1..32, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
+case_ features 1 "n_features must be in 1..100000, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"
+case_ all_unreadable 1 "the dataset has no frames it can read" none -- "$slam" --dataset "tum:$work/unreadable" --max-frames 5
+# --out naming a file, or a place that cannot be created, is refused before the first frame.
+set +e
+"$slam" --dataset "tum:$work/data" --out "$work/a_file" > /dev/null 2> "$work/out_file.stderr"; code=$?
+set -e
+cases=$((cases + 1))
+[ "$code" -eq 1 ] && grep -q "the output directory names a file" "$work/out_file.stderr" || fail "--out naming a file: $code"
+set +e
+"$slam" --dataset "tum:$work/data" --out /proc/maskslam/out > /dev/null 2> "$work/out_proc.stderr"; code=$?
+set -e
+cases=$((cases + 1))
+[ "$code" -eq 1 ] && grep -q "cannot create the output directory" "$work/out_proc.stderr" || fail "--out under /proc: $code"
+
+# A truncated image mid-run is skipped and reported; with --strict it ends the run, whose outputs hold what
+# was tracked before it.
+case_ truncated 0 "frame 39 skipped" report -- "$slam" --dataset "tum:$work/truncated" --segmenter gt --deterministic --quiet
+python3 - "$work/out_truncated/report.json" <<'PY' || fail "truncated: report.json"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["frames"] == 119 and len(r["skipped_frames"]) == 1 and r["skipped_frames"][0]["input_frame"] == 39, r["skipped_frames"]
+assert "cannot read image" in r["skipped_frames"][0]["error"] and r["finished"] is True and r["error"] is None
+PY
+case_ truncated_strict 1 "cannot read image (the outputs hold what was tracked before)" report -- \
+  "$slam" --dataset "tum:$work/truncated" --segmenter gt --deterministic --quiet --strict
+python3 - "$work/out_truncated_strict/report.json" "$work/out_truncated_strict/trajectory.txt" <<'PY' || fail "strict: outputs"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["frames"] == 39 and "cannot read image" in r["error"] and r["finished"] is True, (r["frames"], r["error"])
+poses = [l for l in open(sys.argv[2]) if not l.startswith("#")]
+assert len(poses) >= r["tracked_frames"] > 20, (len(poses), r["tracked_frames"])
+PY
+# JSON escapes a dataset path with a quote and a backslash.
+case_ odd_path 0 "" report -- "$slam" --dataset "tum:$odd" --segmenter gt --deterministic --quiet --max-frames 10
+python3 - "$work/out_odd_path/report.json" "$odd" <<'PY' || fail "odd path: report.json"
+import json, sys
+assert json.load(open(sys.argv[1]))["dataset"] == "tum:" + sys.argv[2]
+PY
+
+# SIGTERM mid-run: tracking stops, everything is written, exit code 128 + 15.
+cases=$((cases + 1))
+"$slam" --dataset "tum:$work/data" --segmenter gt --quiet --out "$work/out_term" > /dev/null 2> "$work/term.stderr" &
+pid=$!
+rows=0
+while [ "$rows" -lt 20 ] && kill -0 "$pid" 2> /dev/null; do
+  sleep 0.05
+  rows=$(wc -l < "$work/out_term/frames.csv" 2> /dev/null || echo 0)
+done
+kill -TERM "$pid" 2> /dev/null || true
+set +e
+wait "$pid"
+code=$?
+set -e
+if [ "$rows" -ge 20 ]; then
+  [ "$code" -eq 143 ] || fail "SIGTERM: exit code $code, expected 143"
+  grep -q "stopped by signal 15" "$work/term.stderr" || fail "SIGTERM: no warning"
+  python3 - "$work/out_term" <<'PY' || fail "SIGTERM: outputs"
+import json, sys
+out = sys.argv[1]
+r = json.load(open(out + "/report.json"))
+assert r["stopped_by_signal"] == 15 and r["finished"] is True and 0 < r["frames"] < 120, r
+rows = open(out + "/frames.csv").read().splitlines()
+assert len(rows) == r["frames"] + 1, (len(rows), r["frames"])
+header = open(out + "/map.ply").read().split("end_header")[0]
+assert "element vertex %d" % r["map_points"] in header
+PY
+fi
+leftovers=$(find "$work" -name '*.partial*' | wc -l)
+[ "$leftovers" -eq 0 ] || fail "$leftovers temporary files left behind"
+echo "bad_inputs: $cases cases, each refused or reported as documented"
