@@ -59,12 +59,12 @@ int main(int argc, char** argv) {
         continue;
       }
       if (flag == "--preview") {
-        if (i + 2 >= argc) throw maskslam::InputError("--preview needs a frame index and a PNG path");
+        if (i + 2 >= argc) throw maskslam::UsageError("--preview needs a frame index and a PNG path");
         preview_frame = maskslam::parse_integer(flag, argv[++i]);
         preview_path = argv[++i];
         continue;
       }
-      if (i + 1 >= argc) throw maskslam::InputError(flag + " needs a value (or is unknown)");
+      if (i + 1 >= argc) throw maskslam::UsageError(flag + " needs a value (or is unknown)");
       const std::string value = argv[++i];
       if (flag == "--world") world_name = value;
       else if (flag == "--out") out = value;
@@ -87,9 +87,9 @@ int main(int argc, char** argv) {
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;
-        else throw maskslam::InputError("--path: '" + value + "' is neither open nor loop");
+        else throw maskslam::UsageError("--path: '" + value + "' is neither open nor loop");
       } else {
-        throw maskslam::InputError("unknown option " + flag);
+        throw maskslam::UsageError("unknown option " + flag);
       }
     }
     if (world_name.empty() || (out.empty() && preview_path.empty()) || !seed_given || !frames_given) {
@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
               << " written to " << out << " in " << seconds << " s; dynamic fraction mean "
               << fraction_sum / world.frame_count() << " min " << fraction_min << " max " << fraction_max << "\n";
     return 0;
+  } catch (const maskslam::UsageError& e) {
+    std::cerr << "maskslam-synth: " << e.what() << "\n" << kUsage;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "maskslam-synth: " << e.what() << "\n";
     return 1;

@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
         std::cout << kUsage;
         return 0;
       }
-      if (i + 1 >= argc) throw maskslam::InputError(flag + " needs a value (or is unknown)");
+      if (i + 1 >= argc) throw maskslam::UsageError(flag + " needs a value (or is unknown)");
       const std::string value = argv[++i];
       if (flag == "--out") out = value;
       else if (flag == "--images") image_folders.push_back(value);
@@ -85,8 +85,8 @@ int main(int argc, char** argv) {
       else if (flag == "--branching") options.branching = maskslam::parse_integer(flag, value);
       else if (flag == "--depth") options.depth = maskslam::parse_integer(flag, value);
       else if (flag == "--seed") seed = maskslam::parse_integer(flag, value);
-      else throw maskslam::InputError("unknown option " + flag);
-      if (synthetic_frames < -1 || seed < 0) throw maskslam::InputError(flag + ": '" + value + "' is negative");
+      else throw maskslam::UsageError("unknown option " + flag);
+      if (synthetic_frames < -1 || seed < 0) throw maskslam::UsageError(flag + ": '" + value + "' is negative");
     }
     if (out.empty()) {
       std::cerr << kUsage;
@@ -111,6 +111,9 @@ int main(int argc, char** argv) {
               << seconds(start, extracted) << " s, training " << seconds(extracted, trained) << " s -> " << out
               << "\n";
     return 0;
+  } catch (const maskslam::UsageError& e) {
+    std::cerr << "maskslam-vocab: " << e.what() << "\n" << kUsage;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "maskslam-vocab: " << e.what() << "\n";
     return 1;

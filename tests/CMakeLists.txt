@@ -39,7 +39,20 @@ foreach(dir IN LISTS test_dirs)
   elseif(area STREQUAL "sim")
     set(cost 1)
   endif()
-  catch_discover_tests(test_${area} TEST_PREFIX "${area}: " PROPERTIES TIMEOUT ${test_timeout} COST ${cost})
+  # Accuracy checks over whole rendered worlds, tagged [accuracy], carry the label accuracy: the sanitizer
+  # pass (scripts/test --sanitize) leaves them out, as the same code runs there in the shorter system,
+  # program, real-footage and loop tests.
+  catch_discover_tests(test_${area} TEST_PREFIX "${area}: " TEST_SPEC "~[accuracy]"
+    PROPERTIES TIMEOUT ${test_timeout} COST ${cost})
+  set(tagged "")
+  foreach(source IN LISTS sources)
+    file(STRINGS ${source} accuracy_tags REGEX "\\[accuracy\\]")
+    list(APPEND tagged ${accuracy_tags})
+  endforeach()
+  if(tagged)
+    catch_discover_tests(test_${area} TEST_PREFIX "${area}: " TEST_SPEC "[accuracy]"
+      PROPERTIES TIMEOUT ${test_timeout} COST ${cost} LABELS accuracy)
+  endif()
 endforeach()
 
 # The reprojection-error test checks the functor under Ceres' own autodiff.

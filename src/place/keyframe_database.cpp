@@ -8,29 +8,40 @@ namespace maskslam {
 
 void KeyframeDatabase::add(KeyFrameId keyframe, const BowVector& bow) {
   erase(keyframe);
-  for (const auto& [word, weight] : bow.words) {
-    std::vector<KeyFrameId>& list = inverted_[word];
-    list.insert(std::upper_bound(list.begin(), list.end(), keyframe), keyframe);
+  std::uint32_t slot = slot_count_;
+  if (free_slots_.empty()) {
+    ++slot_count_;
+  } else {
+    slot = free_slots_.back();
+    free_slots_.pop_back();
   }
-  bags_.emplace(keyframe, bow);
+  for (const auto& [word, weight] : bow.words) {
+    std::vector<Posting>& list = inverted_[word];
+    const Posting posting{keyframe, slot};
+    list.insert(std::upper_bound(list.begin(), list.end(), posting), posting);
+  }
+  bags_.emplace(keyframe, Entry{bow, slot});
 }
 
 void KeyframeDatabase::erase(KeyFrameId keyframe) {
   const auto bag = bags_.find(keyframe);
   if (bag == bags_.end()) return;
-  for (const auto& [word, weight] : bag->second.words) {
+  for (const auto& [word, weight] : bag->second.bow.words) {
     const auto list = inverted_.find(word);
     if (list == inverted_.end()) continue;
-    const auto [first, last] = std::equal_range(list->second.begin(), list->second.end(), keyframe);
+    const auto [first, last] = std::equal_range(list->second.begin(), list->second.end(), Posting{keyframe, 0});
     list->second.erase(first, last);
     if (list->second.empty()) inverted_.erase(list);
   }
+  free_slots_.push_back(bag->second.slot);
   bags_.erase(bag);
 }
 
 void KeyframeDatabase::clear() {
   inverted_.clear();
   bags_.clear();
+  free_slots_.clear();
+  slot_count_ = 0;
 }
 
 std::vector<PlaceCandidate> KeyframeDatabase::relocalisation_candidates(const BowVector& query,
@@ -50,24 +61,25 @@ std::vector<PlaceCandidate> KeyframeDatabase::candidates(const BowVector& query,
   if (bags_.empty()) return {};
   // Counted in a dense array over the ids: the lists of common words hold a good share of all keyframes, and
   // a std::map here made a query against 3,000 keyframes cost 31 ms (bench_place).
-  std::vector<std::uint32_t> shared_words(std::size_t(bags_.rbegin()->first) + 1, 0);
+  std::vector<std::uint32_t> shared_words(slot_count_, 0);
   for (const auto& [word, weight] : query.words) {
     const auto list = inverted_.find(word);
     if (list == inverted_.end()) continue;
-    for (KeyFrameId keyframe : list->second) ++shared_words[keyframe];
+    for (const Posting& posting : list->second) ++shared_words[posting.slot];
   }
   for (KeyFrameId keyframe : excluded) {
-    if (keyframe < shared_words.size()) shared_words[keyframe] = 0;
+    const auto bag = bags_.find(keyframe);
+    if (bag != bags_.end()) shared_words[bag->second.slot] = 0;
   }
   const std::uint32_t most_shared = *std::max_element(shared_words.begin(), shared_words.end());
   if (most_shared == 0) return {};
   const double min_shared = 0.8 * most_shared;
 
   std::map<KeyFrameId, double> scores;
-  for (const auto& [keyframe, bag] : bags_) {
-    const std::uint32_t shared = shared_words[keyframe];
+  for (const auto& [keyframe, entry] : bags_) {
+    const std::uint32_t shared = shared_words[entry.slot];
     if (shared == 0 || (shared <= min_shared && shared != most_shared)) continue;
-    const double score = bow_similarity(query, bag);
+    const double score = bow_similarity(query, entry.bow);
     if (score >= min_score) scores[keyframe] = score;
   }
   if (scores.empty()) return {};

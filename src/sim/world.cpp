@@ -79,8 +79,10 @@ void blur_over_exposure(const detail::SceneModel& model, double t, double reach,
 void WorldOptions::validate() const {
   if (width < 32 || width > 8192) reject("width", width, "in [32, 8192]");
   if (height < 32 || height > 8192) reject("height", height, "in [32, 8192]");
-  if (frames < 1) reject("frames", frames, "at least 1");
-  if (!(fps > 0) || !std::isfinite(fps)) reject("fps", fps, "positive");
+  // A million frames is nine hours at 30 Hz; the path and its poses are laid out up front for all of them.
+  if (frames < 1 || frames > 1000000) reject("frames", frames, "in [1, 1000000]");
+  // The TUM files are named by their timestamps to the microsecond, so frames closer than that would share one.
+  if (!(fps > 0 && fps <= 10000)) reject("fps", fps, "in (0, 10000]");
   if (object_count < 0 || object_count > 64) reject("object_count", object_count, "in [0, 64]");
   if (!(object_speed >= 0) || !std::isfinite(object_speed)) reject("object_speed", object_speed, "finite and >= 0");
   if (!(object_size > 0) || !std::isfinite(object_size)) reject("object_size", object_size, "finite and > 0");

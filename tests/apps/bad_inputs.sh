@@ -58,6 +58,14 @@ case_ no_dataset_folder 1 "no such dataset folder" none -- "$slam" --dataset tum
 case_ levels 1 "n_levels must be in 1..32, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
 case_ features 1 "n_features must be in 1..100000, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"
 case_ all_unreadable 1 "the dataset has no frames it can read" none -- "$slam" --dataset "tum:$work/unreadable" --max-frames 5
+# The other programs keep the same codes.
+synth="$bin/maskslam-synth"
+case_ synth_unknown 2 "unknown option --colour" none -- "$synth" --world endoscope --frames 3 --seed 1 --colour red
+case_ synth_fps 1 "fps" none -- "$synth" --world endoscope --frames 3 --seed 1 --fps 1e7
+case_ synth_frames 1 "frames" none -- "$synth" --world endoscope --frames 2147483647 --seed 1
+case_ synth_not_integer 2 "--frames: '1e300' is not an integer in the int range" none -- "$synth" --world endoscope --frames 1e300 --seed 1
+case_ vocab_unknown 2 "unknown option --words" none -- "$bin/maskslam-vocab" --words 10
+case_ label_unknown 2 "unknown option --colour" none -- "$bin/maskslam-label" --method endoscope --colour red x.png
 # --out naming a file, or a place that cannot be created, is refused before the first frame.
 set +e
 "$slam" --dataset "tum:$work/data" --out "$work/a_file" > /dev/null 2> "$work/out_file.stderr"; code=$?

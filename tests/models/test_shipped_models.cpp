@@ -67,7 +67,7 @@ TEST_CASE("Shipped models reproduce their trainer's parity masks", "[models]") {
   }
 }
 
-TEST_CASE("Shipped models reach their manifest's held-out IoU within 0.05", "[models]") {
+TEST_CASE("Shipped models reach their manifest's held-out IoU within 0.05", "[models][accuracy]") {
   for (const ShippedModel& model : kShipped) {
     INFO(model.name);
     const std::vector<double> claimed = manifest_per_image_iou(model);

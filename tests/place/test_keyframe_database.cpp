@@ -110,6 +110,28 @@ TEST_CASE("Re-adding a keyframe replaces its bag", "[keyframe_database]") {
   CHECK(candidates[0].keyframe == 7);
 }
 
+TEST_CASE("Ids near the top of the range, and slots reused after erasing, leave the queries as they were",
+          "[keyframe_database]") {
+  // A long run issues ids in the billions while culling keeps few keyframes: the query's counts must not
+  // grow with the ids (an array over 4e9 ids would be 16 GB).
+  KeyframeDatabase database;
+  const KeyFrameId far = 4'000'000'000u;
+  for (KeyFrameId k = 0; k < 6; ++k) database.add(k, uniform_bag({100 + k, 200 + k}));
+  for (KeyFrameId k = 0; k < 6; ++k) database.erase(k);
+  database.add(far, uniform_bag({1, 2, 3}));
+  database.add(far + 1, uniform_bag({1, 2, 9}));
+  database.add(5, uniform_bag({7, 8}));
+  CHECK(database.size() == 3);
+  const auto candidates = database.relocalisation_candidates(uniform_bag({1, 2, 3}), no_neighbours);
+  REQUIRE(candidates.size() == 1);
+  CHECK(candidates[0].keyframe == far);
+  const auto without = database.loop_candidates(uniform_bag({1, 2, 3}), 0.0, {far}, no_neighbours);
+  REQUIRE(without.size() == 1);
+  CHECK(without[0].keyframe == far + 1);
+  CHECK(database.relocalisation_candidates(uniform_bag({100, 200}), no_neighbours).empty());
+  CHECK(database.relocalisation_candidates(uniform_bag({7, 8}), no_neighbours).at(0).keyframe == 5);
+}
+
 TEST_CASE("Along a synthetic path the database proposes the keyframes of the place the frame shows",
           "[keyframe_database]") {
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());

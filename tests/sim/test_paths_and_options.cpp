@@ -77,7 +77,7 @@ TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[
 
 // A crossing car once drove along the camera's own lane where the loop turns, and the camera passed
 // through it (seed 11, frames 102-109 of the loop: eight frames inside the car). The van ahead keeps 3 m.
-TEST_CASE("driving: no moving object comes within 2 m of the camera, on either path, for several seeds", "[sim]") {
+TEST_CASE("driving: no moving object comes within 2 m of the camera, on either path, for several seeds", "[sim][accuracy]") {
   for (const CameraPath path : {CameraPath::Open, CameraPath::Loop}) {
     for (const std::uint64_t seed : {1u, 5u, 11u}) {
       WorldOptions options = testing::small_options(160, 120, 600);

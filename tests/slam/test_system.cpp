@@ -85,7 +85,7 @@ double ate_rmse(const RunSummary& run) { return compute_ate(run.ground_truth, ru
 
 }  // namespace
 
-TEST_CASE("Static endoscope world: every frame tracked after initialisation, ATE under 1% of the path", "[system]") {
+TEST_CASE("Static endoscope world: every frame tracked after initialisation, ATE under 1% of the path", "[system][accuracy]") {
   const RunSummary summary = run<MaskRejector>("endoscope", small_world(90, false));
   INFO("tracked " << summary.tracked_after_init << " of " << summary.frames_after_init);
   CHECK(summary.frames_after_init >= 80);
@@ -95,7 +95,7 @@ TEST_CASE("Static endoscope world: every frame tracked after initialisation, ATE
   CHECK(rmse < 0.01 * summary.path_length);
 }
 
-TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60% at least", "[system]") {
+TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60% at least", "[system][accuracy]") {
   const WorldOptions options = small_world(90, true);
   const RunSummary masked = run<MaskRejector>("endoscope", options);
   const RunSummary unmasked = run<NoRejector>("endoscope", options);
@@ -108,7 +108,7 @@ TEST_CASE("Dynamic endoscope world: masking the instruments lowers the ATE by 60
   CHECK(masked_rmse <= 0.4 * unmasked_rmse);
 }
 
-TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[system]") {
+TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[system][accuracy]") {
   // The fish swim in a band across the middle of the image, so the mask leaves mostly the near seabed.
   // Points triangulated there at low parallax once drove a runaway: the camera pitched about 0.5 degrees
   // a frame and the trajectory shrank (ATE 0.138 on this path with ORB-SLAM's initialiser parallax).
@@ -124,7 +124,7 @@ TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[sys
   CHECK(rmse < 0.01 * masked.path_length);
 }
 
-TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the traffic alone drags it away", "[system]") {
+TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the traffic alone drags it away", "[system][accuracy]") {
   const WorldOptions options = small_world(150, true);
   const std::size_t all_frames = std::numeric_limits<std::size_t>::max();
   const RunSummary masked = run<MaskRejector>("driving", options, 600, all_frames, driving_config());

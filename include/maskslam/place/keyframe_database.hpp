@@ -5,6 +5,7 @@
 // proportion to the frame's words and their lists, not to the number of keyframes in the map.
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <set>
@@ -53,8 +54,22 @@ class KeyframeDatabase {
   std::vector<PlaceCandidate> candidates(const BowVector& query, double min_score, const std::set<KeyFrameId>& excluded,
                                          const Neighbours& neighbours) const;
 
-  std::map<WordId, std::vector<KeyFrameId>> inverted_;
-  std::map<KeyFrameId, BowVector> bags_;
+  // Each indexed keyframe holds a slot, reused once it is erased, so that a query counts shared words in an
+  // array as long as the most keyframes indexed at once, not as the highest id ever issued.
+  struct Entry {
+    BowVector bow;
+    std::uint32_t slot = 0;
+  };
+  struct Posting {
+    KeyFrameId keyframe = 0;
+    std::uint32_t slot = 0;
+    bool operator<(const Posting& other) const { return keyframe < other.keyframe; }
+  };
+  /// Per word, its keyframes in id order.
+  std::map<WordId, std::vector<Posting>> inverted_;
+  std::map<KeyFrameId, Entry> bags_;
+  std::vector<std::uint32_t> free_slots_;
+  std::uint32_t slot_count_ = 0;
 };
 
 }  // namespace maskslam

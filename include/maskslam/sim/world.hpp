@@ -41,8 +41,8 @@ enum class CameraPath { Open, Loop };
 struct WorldOptions {
   int width = 640;
   int height = 480;
-  int frames = 600;
-  double fps = 30.0;
+  int frames = 600;   ///< 1..1000000
+  double fps = 30.0;  ///< (0, 10000]
   std::uint64_t seed = 1;
   CameraPath path = CameraPath::Open;
   /// Pace of the camera along its path in [0, 1] of the world's nominal speed; 0 holds it at its first

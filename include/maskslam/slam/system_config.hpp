@@ -51,21 +51,12 @@ struct TrackerOptions {
   /// is running out (a turn, a large occluder) and waiting for the spacing would lose track.
   double urgent_keyframe_ratio = 0.75;
   /// A frame that tracks fewer than this fraction of the most points a frame tracked since the last keyframe
-  /// gets a keyframe too, even when the reference keyframe's points (those seen three times or more) are
-  /// still covered. Right after a keyframe those are few, and in a fast turn the tracked points halve
-  /// before the frame falls under them: the masked driving loop lost track so, tracking 186 points after
-  /// one keyframe and 47 at the next, against 56 reference points. 0, the default, turns the rule off:
-  /// driving_config() sets 0.8, and on test_slam's endoscope circuit 0.5 cost the loop closure.
+  /// gets a keyframe, for fast turns where the tracked points halve before the other rules fire. 0 (off) by
+  /// default; driving_config() sets 0.8 (docs/slam.md, "Presets", says what each value cost).
   double falling_keyframe_ratio = 0.0;
   /// A frame that tracks fewer than this many points gets a keyframe whatever its reference keyframe holds
-  /// and however recent the last keyframe is (0 turns the rule off; ORB-SLAM3 has it, at 75, for inertial
-  /// monocular). The other rules compare with the reference keyframe, and right after a keyframe its points
-  /// seen three times are few. Where a mask leaves a thin static area that lets a frame fall under
-  /// min_local_map_inliers with no rule firing: with endoscope_config(), test_slam's endoscope circuit
-  /// tracked 60, 51 and 44 points in the three frames after a keyframe and lost track at the fourth; with
-  /// the defaults, a starved threaded mapper lost the same stretch. 50 rather than ORB-SLAM3's 75: at 75 the
-  /// rule also kept a wrong map fed (a segmenter masking far more than the movers tracked 99.2 % at Sim3 scale
-  /// 22 where it used to lose track), and it moved loop-closing results that needed no help (docs/slam.md).
+  /// and however recent the last one is (0 = off), for thin static areas a mask leaves; ORB-SLAM3 uses 75 for
+  /// inertial monocular, which kept wrong maps fed here (docs/slam.md).
   int scarce_keyframe_tracked = 50;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
@@ -161,24 +152,9 @@ struct SystemConfig {
   void validate() const;
 };
 
-/// Settings for road scenes. The car moves decimetres per frame along its view, so the depths of freshly
-/// triangulated points are uncertain and their projections miss by several pixels: ORB-SLAM's wider
-/// local-map search (2.5 x the scale) keeps them. On the 600-frame driving world (docs/slam.md) it cut the
-/// ATE from 0.195 to 0.134 m static and from 1.74 to 1.03 m with masked traffic; on the slow endoscope it
-/// tripled the masked ATE, hence not the default.
-/// Looking along the direction of travel, most of a road scene is seen at low parallax, and the map needs
-/// those points to get through a turn: with the default 1.15 degrees the masked driving world lost track in
-/// its turn (35.8 m ATE), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
-/// 2000 ORB features, as ORB-SLAM2's KITTI settings: the near road flows out of view within a few frames, and
-/// with the van ahead masked, 1000 features lost the driving world in its first turn (seed 11, 45 % tracked)
-/// or tracked 85.8 % (seed 7); 2000 track 99.8 % on seeds 5, 7 and 11 (docs/slam.md). And a keyframe as soon
-/// as the tracked points fall to 0.8 of the most since the last keyframe (TrackerOptions::falling_keyframe_ratio).
-/// With the van ahead masked a frame tracks half the points a static frame does, and the reference
-/// keyframe's points seen three times are fewer still, so the rules that compare with them fire late: a
-/// keyframe every 4.9 frames against 3.4 static (6 to 12 frames apart where the points thinned), and the
-/// monocular scale drifted by 6-8 % along the street. At 0.5 (the rule's first use, for turns) the masked
-/// world's six seeds summed to 3.12 m ATE, at 0.8 to 1.61 m; the static worlds' sum went 1.07 -> 1.03 m.
-/// 0.9 summed to 1.52 m with 40 % more keyframes than 0.8 (docs/slam.md, "Trajectory error").
+/// Settings for road scenes (DrivingPreset, presets.hpp): ORB-SLAM2's KITTI budget of 2000 features, its
+/// wider local-map search, its initialiser's parallax for new points, and a keyframe when the tracked points
+/// fall to 0.8 of the most since the last one. docs/slam.md, "Presets", says what each bought.
 inline SystemConfig driving_config() {
   SystemConfig config;
   config.extractor.n_features = kRoadSceneFeatures;
@@ -188,11 +164,8 @@ inline SystemConfig driving_config() {
   return config;
 }
 
-/// Settings for endoscopy. The camera creeps (0.4 mm a frame on the endoscope world), so under the default
-/// 1.15-degree rule each keyframe adds few points, the map thins, and a keyframe falls due at nearly every
-/// frame the spacing allows: 40 keyframes in bench_tracking's 120 frames instead of 25, and 77 ms per frame
-/// with mapping inline. The masked ATE gained nothing from it (0.00045 against 0.000431 m on the 600-frame
-/// world, docs/slam.md), so new points here need only ORB-SLAM's initialiser threshold of 0.36 degrees.
+/// Settings for endoscopy (EndoscopePreset): new points need only ORB-SLAM's initialiser parallax, as the
+/// creeping camera would otherwise make a keyframe nearly every frame (docs/slam.md, "Presets").
 inline SystemConfig endoscope_config() {
   SystemConfig config;
   config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
