@@ -86,8 +86,8 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
     velocity_.reset();
     ++frames_lost_;
     if (map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
+      // Reset under the map lock: a loop correction on the mapper's thread reads last_frame_ and velocity_.
       map_.clear();
-      lock.unlock();
       reset();
       result.reason += "; the young map was reset and initialisation restarts";
     }
