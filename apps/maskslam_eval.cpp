@@ -19,6 +19,7 @@
 #include "maskslam/eval/jerk.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/eval/segmentation_metrics.hpp"
+#include "maskslam/io/command_line.hpp"
 #include "maskslam/io/file_sequence.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 
@@ -41,10 +42,6 @@ Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --ste
 Masks are 8-bit single-channel images, 255 = positive, 0 = negative, paired by file name stem.
 )";
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 // Positional arguments plus --key value options, each option allowed at most once.
 struct Arguments {
   std::vector<std::string> positional;
@@ -53,7 +50,7 @@ struct Arguments {
   std::string option(const std::string& key, const std::set<std::string>& allowed, const std::string& fallback) const {
     const auto it = options.find(key);
     if (it == options.end()) return fallback;
-    if (!allowed.contains(it->second)) throw UsageError("--" + key + " does not accept '" + it->second + "'");
+    if (!allowed.contains(it->second)) throw maskslam::UsageError("--" + key + " does not accept '" + it->second + "'");
     return it->second;
   }
 
@@ -68,7 +65,7 @@ struct Arguments {
       used = 0;
     }
     if (used != it->second.size() || !std::isfinite(value)) {
-      throw UsageError("--" + key + " needs a number, got '" + it->second + "'");
+      throw maskslam::UsageError("--" + key + " needs a number, got '" + it->second + "'");
     }
     return value;
   }
@@ -83,12 +80,12 @@ Arguments parse(int argc, char** argv, std::size_t positional_count, const std::
       continue;
     }
     const std::string key = word.substr(2);
-    if (!known.contains(key)) throw UsageError("unknown option " + word);
-    if (i + 1 >= argc) throw UsageError(word + " needs a value");
-    if (!arguments.options.emplace(key, argv[++i]).second) throw UsageError(word + " given twice");
+    if (!known.contains(key)) throw maskslam::UsageError("unknown option " + word);
+    if (i + 1 >= argc) throw maskslam::UsageError(word + " needs a value");
+    if (!arguments.options.emplace(key, argv[++i]).second) throw maskslam::UsageError(word + " given twice");
   }
   if (arguments.positional.size() != positional_count) {
-    throw UsageError("expected " + std::to_string(positional_count) + " file arguments, got " +
+    throw maskslam::UsageError("expected " + std::to_string(positional_count) + " file arguments, got " +
                      std::to_string(arguments.positional.size()));
   }
   return arguments;
@@ -216,7 +213,7 @@ int run_seg(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   try {
-    if (argc < 2) throw UsageError("missing command");
+    if (argc < 2) throw maskslam::UsageError("missing command");
     const std::string command = argv[1];
     if (command == "ate") return run_ate(argc, argv);
     if (command == "rpe") return run_rpe(argc, argv);
@@ -227,8 +224,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    throw UsageError("unknown command '" + command + "'");
-  } catch (const UsageError& error) {
+    throw maskslam::UsageError("unknown command '" + command + "'");
+  } catch (const maskslam::UsageError& error) {
     std::cerr << "maskslam-eval: " << error.what() << "\n" << kUsage;
     return 2;
   } catch (const maskslam::InputError& error) {

@@ -25,6 +25,7 @@
 #include "maskslam/eval/ate.hpp"
 #include "maskslam/eval/motion_jumps.hpp"
 #include "maskslam/eval/rpe.hpp"
+#include "maskslam/io/command_line.hpp"
 #include "maskslam/io/dataset.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/trajectory_io.hpp"
@@ -58,11 +59,6 @@ struct Arguments {
 constexpr double kMinTrackedPercent = 10.0;
 constexpr double kMinAteCoveragePercent = 90.0;
 constexpr int kExitRunFailed = 3;
-
-class UsageError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 std::vector<std::string_view> preset_names() {
   std::vector<std::string_view> names;
