@@ -230,18 +230,29 @@ std::optional<SequenceFrame> next_frame(AnySequence& sequence, const Arguments& 
   }
 }
 
+// Writes every output; returns whether the run failed (too little tracked).
 template <class B>
-void write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
                    const RuntimeSlam<B>& slam, const RunRecord& record, std::vector<std::string> warnings,
                    std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
   const std::vector<app::FrameStats>& stats = record.stats;
   const Trajectory& ground_truth = record.ground_truth;
   const Trajectory trajectory = slam.trajectory();
+  const Trajectory keyframes = slam.keyframe_trajectory();
   outputs.flush();
   outputs.commit_file("trajectory.txt", [&](const std::string& path) { write_tum_trajectory(path, trajectory); });
-  outputs.commit_file("keyframes.txt",
-                      [&](const std::string& path) { write_tum_trajectory(path, slam.keyframe_trajectory()); });
-  outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
+  outputs.commit_file("keyframes.txt", [&](const std::string& path) { write_tum_trajectory(path, keyframes); });
+  // Written early on a signal, the mapper thread still runs: the map is read under its lock.
+  std::size_t keyframe_count = 0;
+  std::size_t point_count = 0;
+  std::vector<LoopClosure> loops;
+  {
+    std::lock_guard lock(slam.map().mutex());
+    keyframe_count = slam.map().keyframe_count();
+    point_count = slam.map().point_count();
+    loops = slam.loop_closer().closures();
+    outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
+  }
 
   std::optional<AteResult> ate;
   std::optional<RpeResult> rpe;
@@ -336,11 +347,10 @@ void write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
            << ", \"error\": " << app::json_string(record.skipped[i].error) << "}";
     }
     json << "],\n"
-         << "  \"keyframes\": " << slam.map().keyframe_count() << ",\n"
+         << "  \"keyframes\": " << keyframe_count << ",\n"
          << "  \"keyframes_deferred\": " << deferred << ",\n"
-         << "  \"map_points\": " << slam.map().point_count() << ",\n"
+         << "  \"map_points\": " << point_count << ",\n"
          << "  \"loops_closed\": [";
-    const std::vector<LoopClosure>& loops = slam.loop_closer().closures();
     for (std::size_t i = 0; i < loops.size(); ++i) {
       json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop
            << ", \"scale\": " << loops[i].S_current_loop.scale() << ", \"sim3_inliers\": " << loops[i].sim3_inliers
@@ -384,32 +394,29 @@ void write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
     }
     json << "}\n";
   });
-  if (!final) return;
+  if (!final) return run_failed;
   outputs.close_frame_log();
 
   std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked ("
-            << percent_text(tracked_percent) << "), " << slam.map().keyframe_count() << " keyframes, "
-            << slam.map().point_count() << " map points, " << slam.loop_closer().closures().size()
-            << " loops closed, mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
+            << percent_text(tracked_percent) << "), " << keyframe_count << " keyframes, " << point_count
+            << " map points, " << loops.size() << " loops closed, mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
             << std::defaultfloat << std::setprecision(6);
   if (ate) std::cout << defaults.program << ": " << ate_summary << "\n";
   std::cout << defaults.program << ": outputs in " << outputs.directory().string() << "\n";
   for (std::size_t i = printed_warnings; i < warnings.size(); ++i) {
     std::cerr << defaults.program << ": warning: " << warnings[i] << "\n";
   }
+  return run_failed;
 }
 
 // The exit code of a run whose outputs are written.
-int exit_code(const RunRecord& record, const SlamAppDefaults& defaults) {
+int exit_code(const RunRecord& record, bool run_failed, const SlamAppDefaults& defaults) {
   if (record.error) {
     std::cerr << defaults.program << ": " << *record.error << " (the outputs hold what was tracked before)\n";
     return 1;
   }
   if (record.signal) return 128 + record.signal;
-  std::size_t tracked = 0;
-  for (const app::FrameStats& s : record.stats) tracked += s.result.state == TrackingState::Ok;
-  const double percent = record.stats.empty() ? 0.0 : 100.0 * double(tracked) / double(record.stats.size());
-  return percent < kMinTrackedPercent ? kExitRunFailed : 0;
+  return run_failed ? kExitRunFailed : 0;
 }
 
 template <class B>
@@ -453,8 +460,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   } catch (const std::exception& e) {
     if (!record.error) record.error = e.what();
   }
-  write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, true);
-  return exit_code(record, defaults);
+  const bool run_failed = write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, true);
+  return exit_code(record, run_failed, defaults);
 }
 
 }  // namespace
