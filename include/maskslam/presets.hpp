@@ -26,53 +26,40 @@
 
 namespace maskslam {
 
+/// A preset's policy types; each preset below adds the registry names of its policies and its config().
+template <class S, class R, class B>
+struct PresetPolicies {
+  using Segmenter = S;
+  using Rejector = R;
+  using Backend = B;
+};
+
 /// Endoscope seed (SS-SLAM): instrument masks, then the epipolar check on what the mask kept, which took
-/// the ATE down on the endoscope worlds and not on the others (docs/slam.md, "Trajectory error").
-struct EndoscopePreset {
-  using Segmenter = EndoscopeSegmenter;
-  using Rejector = ChainedRejector<MaskRejector, EpipolarRejector>;
-  using Backend = CeresBackend;
-  static constexpr std::string_view name = "endoscope";
-  static constexpr std::string_view segmenter = "endoscope";
-  static constexpr std::string_view rejector = "mask+epipolar";
-  static constexpr std::string_view backend = "ceres";
+/// the ATE down on the endoscope worlds and not on the others (docs/slam.md, "Presets").
+struct EndoscopePreset
+    : PresetPolicies<EndoscopeSegmenter, ChainedRejector<MaskRejector, EpipolarRejector>, CeresBackend> {
+  static constexpr std::string_view name = "endoscope", segmenter = "endoscope", rejector = "mask+epipolar",
+                                    backend = "ceres";
   static SystemConfig config() { return endoscope_config(); }
 };
 
 /// Driving seed: moving cars and pedestrians found by motion, the weight-free path; ICNet is
 /// `--segmenter icnet` (the shipped network is weaker than the motion rule on the worlds, docs/segmenters.md).
-struct DrivingPreset {
-  using Segmenter = MotionSegmenter;
-  using Rejector = MaskRejector;
-  using Backend = CeresBackend;
-  static constexpr std::string_view name = "driving";
-  static constexpr std::string_view segmenter = "motion";
-  static constexpr std::string_view rejector = "mask";
-  static constexpr std::string_view backend = "ceres";
+struct DrivingPreset : PresetPolicies<MotionSegmenter, MaskRejector, CeresBackend> {
+  static constexpr std::string_view name = "driving", segmenter = "motion", rejector = "mask", backend = "ceres";
   static SystemConfig config() { return driving_config(); }
 };
 
 /// Underwater seed: water, particles and fish rejected, textured structure kept.
-struct UnderwaterPreset {
-  using Segmenter = UnderwaterSegmenter;
-  using Rejector = MaskRejector;
-  using Backend = CeresBackend;
-  static constexpr std::string_view name = "underwater";
-  static constexpr std::string_view segmenter = "underwater";
-  static constexpr std::string_view rejector = "mask";
-  static constexpr std::string_view backend = "ceres";
+struct UnderwaterPreset : PresetPolicies<UnderwaterSegmenter, MaskRejector, CeresBackend> {
+  static constexpr std::string_view name = "underwater", segmenter = "underwater", rejector = "mask",
+                                    backend = "ceres";
   static SystemConfig config() { return SystemConfig{}; }
 };
 
 /// Footage from any other domain: plain ORB-SLAM-style monocular SLAM, the baseline of every comparison.
-struct GenericPreset {
-  using Segmenter = NoSegmenter;
-  using Rejector = NoRejector;
-  using Backend = CeresBackend;
-  static constexpr std::string_view name = "generic";
-  static constexpr std::string_view segmenter = "none";
-  static constexpr std::string_view rejector = "none";
-  static constexpr std::string_view backend = "ceres";
+struct GenericPreset : PresetPolicies<NoSegmenter, NoRejector, CeresBackend> {
+  static constexpr std::string_view name = "generic", segmenter = "none", rejector = "none", backend = "ceres";
   static SystemConfig config() { return SystemConfig{}; }
 };
 
