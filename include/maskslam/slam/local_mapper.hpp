@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <stop_token>
 #include <vector>
@@ -43,9 +44,9 @@ class LocalMapper {
   void optimize_global();
 
   void set_cull_callback(CullCallback callback) { on_cull_ = std::move(callback); }
-  /// Keyframes and points removed by culling so far.
-  int culled_keyframes() const { return culled_keyframes_; }
-  int culled_points() const { return culled_points_; }
+  /// Keyframes and points removed by culling so far; safe to read from any thread while the mapper runs.
+  int culled_keyframes() const { return culled_keyframes_.load(std::memory_order_relaxed); }
+  int culled_points() const { return culled_points_.load(std::memory_order_relaxed); }
 
  private:
   void cull_recent_points(KeyFrameId current);
@@ -61,8 +62,8 @@ class LocalMapper {
   CullCallback on_cull_;
   /// Points created by triangulation, still on probation.
   std::vector<MapPointId> recent_points_;
-  int culled_keyframes_ = 0;
-  int culled_points_ = 0;
+  std::atomic<int> culled_keyframes_ = 0;
+  std::atomic<int> culled_points_ = 0;
 };
 
 }  // namespace maskslam
