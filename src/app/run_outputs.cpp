@@ -40,12 +40,6 @@ fs::path temporary_path(const fs::path& directory, const std::string& name) {
   return directory / (final_name.stem().string() + ".partial" + final_name.extension().string());
 }
 
-void rename_into_place(const fs::path& from, const fs::path& to) {
-  std::error_code error;
-  fs::rename(from, to, error);
-  if (error) throw InputError("cannot rename " + from.string() + " into place: " + error.message(), to.string());
-}
-
 }  // namespace
 
 std::optional<double> motion_over_depth(const std::vector<FrameStats>& stats, std::size_t i) {
@@ -143,15 +137,23 @@ void RunOutputs::commit(const std::string& name, const std::function<void(std::o
     out.close();
     if (!out) throw InputError("write failed (disk full?)", temporary.string());
   }
-  if (name == "trajectory.txt") live_trajectory_.close();
-  rename_into_place(temporary, directory_ / name);
+  install(temporary, name);
 }
 
 void RunOutputs::commit_file(const std::string& name, const std::function<void(const std::string& path)>& write) {
   const fs::path temporary = temporary_path(directory_, name);
   write(temporary.string());
+  install(temporary, name);
+}
+
+void RunOutputs::install(const fs::path& temporary, const std::string& name) {
+  // The final trajectory takes the place of the one streamed as tracked.
   if (name == "trajectory.txt") live_trajectory_.close();
-  rename_into_place(temporary, directory_ / name);
+  std::error_code error;
+  fs::rename(temporary, directory_ / name, error);
+  if (error) {
+    throw InputError("cannot rename " + temporary.string() + " into place: " + error.message(), (directory_ / name).string());
+  }
 }
 
 void write_ply(std::ostream& out, const Map& map) {

@@ -64,6 +64,9 @@ class RunOutputs {
   void commit_file(const std::string& name, const std::function<void(const std::string& path)>& write);
 
  private:
+  /// Renames a checked temporary file to `name`.
+  void install(const std::filesystem::path& temporary, const std::string& name);
+
   std::filesystem::path directory_;
   std::ofstream frame_log_;
   std::ofstream live_trajectory_;

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <string>
 
+#include "../support/input_error.hpp"
 #include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/presets.hpp"
@@ -11,17 +12,6 @@
 using namespace maskslam;
 
 namespace {
-
-// Thrown message of `call`, or "" when it does not throw InputError.
-template <class F>
-std::string input_error_of(F call) {
-  try {
-    call();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "";
-}
 
 template <class P>
 void check_preset_names_its_types() {
@@ -93,17 +83,17 @@ TEST_CASE("A registry rejector asks the extractor to avoid what its mask stage d
 }
 
 TEST_CASE("An unknown name or a misplaced model is refused with the names that exist", "[app][registry]") {
-  CHECK(input_error_of([] { make_segmenter("segformer"); }) ==
+  CHECK(testing::input_error_message([] { make_segmenter("segformer"); }) ==
         "unknown segmenter segformer (expected none, gt, endoscope, motion, underwater, ternausnet, icnet, fcn8s)");
-  CHECK(input_error_of([] { make_rejector("depth"); }) ==
+  CHECK(testing::input_error_message([] { make_rejector("depth"); }) ==
         "unknown rejector depth (expected none, mask, epipolar, mask+epipolar)");
-  CHECK(input_error_of([] { make_segmenter("endoscope", "net.onnx"); }).find("network segmenters only") !=
+  CHECK(testing::input_error_message([] { make_segmenter("endoscope", "net.onnx"); }).find("network segmenters only") !=
         std::string::npos);
-  CHECK(input_error_of([] { make_segmenter("icnet", "/no/such/model.onnx"); }).find("/no/such/model.onnx") !=
+  CHECK(testing::input_error_message([] { make_segmenter("icnet", "/no/such/model.onnx"); }).find("/no/such/model.onnx") !=
         std::string::npos);
-  CHECK(input_error_of([] { find_preset("lunar"); }) ==
+  CHECK(testing::input_error_message([] { find_preset("lunar"); }) ==
         "unknown preset lunar (the presets are endoscope, driving, underwater, generic)");
-  CHECK(input_error_of([] { make_rejector("mask", {.dilation_radius = -1}); }).find("dilation_radius") !=
+  CHECK(testing::input_error_message([] { make_rejector("mask", {.dilation_radius = -1}); }).find("dilation_radius") !=
         std::string::npos);
 }
 

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "../support/input_error.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/segment/driving.hpp"
 #include "maskslam/segment/network_presets.hpp"
@@ -53,19 +54,8 @@ bool rejects_colour(OnnxSegmenter& segmenter, const cv::Scalar& bgr) {
   return rejected != 0;
 }
 
-// The InputError message of `make`, or "" when it does not throw.
-template <class Make>
-std::string load_error(Make make) {
-  try {
-    make();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "";
-}
-
 std::string load_error_of(const OnnxSegmenter::Options& options) {
-  return load_error([&] { OnnxSegmenter segmenter(options); });
+  return testing::input_error_message([&] { OnnxSegmenter segmenter(options); });
 }
 
 class ScopedModelDirectory {
@@ -332,15 +322,17 @@ TEST_CASE("Network presets match the seeds' networks and find default models", "
   const fs::path directory = fresh_directory("models");
   const ScopedModelDirectory scoped(directory);
   CHECK(model_directory() == directory);
-  CHECK_THAT(load_error([] { ternausnet16_options(); }),
+  CHECK_THAT(testing::input_error_message([] { ternausnet16_options(); }),
              Catch::Contains("default model file not found") && Catch::Contains("MASKSLAM_MODEL_DIR"));
-  CHECK_THAT(load_error([] { DrivingSegmenter segmenter; }), Catch::Contains("driving_icnet_small.onnx"));
+  CHECK_THAT(testing::input_error_message([] { DrivingSegmenter segmenter; }),
+             Catch::Contains("driving_icnet_small.onnx"));
 
   // Stand-ins under the default names: a 1-logit model fits TernausNet-16, a 4-class one does not fit ICNet.
   fs::copy_file(model("linear_logit"), directory / "endoscope_ternausnet16_small.onnx");
   fs::copy_file(model("argmax4"), directory / "driving_icnet_small.onnx");
   CHECK(OnnxSegmenter(ternausnet16_options()).output_channels() == 1);
-  CHECK_THAT(load_error([] { DrivingSegmenter segmenter; }), Catch::Contains("expected 19 class channels, found 4"));
+  CHECK_THAT(testing::input_error_message([] { DrivingSegmenter segmenter; }),
+             Catch::Contains("expected 19 class channels, found 4"));
   fs::remove_all(directory);
 }
 
@@ -375,7 +367,7 @@ TEST_CASE("Network presets follow the manifest that ships beside a model", "[seg
   CHECK(report.passed());
 
   std::ofstream(directory / "road.json") << R"({"output": {"kind": "boxes"}})";
-  CHECK_THAT(load_error([&] { icnet_options(network.string()); }),
+  CHECK_THAT(testing::input_error_message([&] { icnet_options(network.string()); }),
              Catch::Contains("output.kind 'boxes', expected logit or classes"));
   fs::remove_all(directory);
 }
