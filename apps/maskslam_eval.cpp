@@ -16,11 +16,14 @@
 
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/feature_difference.hpp"
 #include "maskslam/eval/jerk.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/eval/segmentation_metrics.hpp"
 #include "maskslam/io/command_line.hpp"
 #include "maskslam/io/file_sequence.hpp"
+#include "maskslam/io/settings_yaml.hpp"
+#include "maskslam/io/tum.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 
 namespace {
@@ -37,8 +40,13 @@ constexpr const char* kUsage = R"(usage:
       prints length= (distance travelled by the camera centre, metres) n=
   maskslam-eval seg GT_MASK_DIR PRED_MASK_DIR
       prints iou= dice= pixel_accuracy= (per-image mean) micro_iou= micro_dice= micro_pixel_accuracy= n=
+  maskslam-eval twin TWIN_DIR DYNAMIC_DIR [--every N] [--settings camera.yaml]
+      extracts every Nth frame of a dynamic TUM world and of its static twin with the dynamic world's mask,
+      with the mask filled (the default) and not, and prints per frame the keypoints of the dynamic frame the
+      twin lacks and those whose descriptor differs: keypoints= missing= changed= missing_unfilled=
+      changed_unfilled= n= (means per frame)
 Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.
-Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23.
+Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23 --every 10.
 Masks are 8-bit single-channel images, 255 = positive, 0 = negative, paired by file name stem.
 )";
 
@@ -209,6 +217,57 @@ int run_seg(int argc, char** argv) {
   return 0;
 }
 
+// The extractor settings the SLAM programs would use: the defaults with the settings file's ORBextractor keys.
+maskslam::OrbExtractorOptions extractor_options(const Arguments& arguments) {
+  const auto settings = arguments.options.find("settings");
+  if (settings == arguments.options.end()) return {};
+  return maskslam::apply_settings(maskslam::read_settings(settings->second), {}).extractor;
+}
+
+int run_twin(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 2, {"every", "settings"});
+  const double every = arguments.number("every", 10);
+  if (every < 1 || every != std::floor(every)) throw maskslam::UsageError("--every needs a positive whole number");
+  maskslam::OrbExtractorOptions filled_options = extractor_options(arguments);
+  filled_options.mask_fill = true;
+  maskslam::OrbExtractorOptions unfilled_options = filled_options;
+  unfilled_options.mask_fill = false;
+  const maskslam::OrbExtractor filled(filled_options);
+  const maskslam::OrbExtractor unfilled(unfilled_options);
+  maskslam::TumSequence twin(arguments.positional[0]);
+  maskslam::TumSequence dynamic(arguments.positional[1]);
+  if (twin.size() != dynamic.size()) {
+    throw maskslam::InputError("the twin has " + std::to_string(twin.size()) + " frames, the dynamic world " +
+                               std::to_string(dynamic.size()), arguments.positional[1]);
+  }
+  double keypoints = 0, missing = 0, changed = 0, missing_unfilled = 0, changed_unfilled = 0, frames = 0;
+  for (std::size_t index = 0; index < dynamic.size(); ++index) {
+    const std::optional<maskslam::SequenceFrame> a = twin.next();
+    const std::optional<maskslam::SequenceFrame> b = dynamic.next();
+    if (!a || !b) break;
+    if (index % static_cast<std::size_t>(every) != 0) continue;
+    if (b->mask.empty()) throw maskslam::InputError("the dynamic world has no mask for this frame", b->source);
+    const maskslam::FeatureDifference with_fill =
+        maskslam::compare_features(filled.extract(a->image, b->mask), filled.extract(b->image, b->mask));
+    const maskslam::FeatureDifference without_fill =
+        maskslam::compare_features(unfilled.extract(a->image, b->mask), unfilled.extract(b->image, b->mask));
+    keypoints += with_fill.compared;
+    missing += with_fill.missing;
+    changed += with_fill.changed;
+    missing_unfilled += without_fill.missing;
+    changed_unfilled += without_fill.changed;
+    ++frames;
+  }
+  if (frames == 0) throw maskslam::InputError("no frames to compare", arguments.positional[1]);
+  print_values({{"keypoints", keypoints / frames},
+                {"missing", missing / frames},
+                {"changed", changed / frames},
+                {"missing_unfilled", missing_unfilled / frames},
+                {"changed_unfilled", changed_unfilled / frames},
+                {"n", frames}});
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -220,6 +279,7 @@ int main(int argc, char** argv) {
     if (command == "jerk") return run_jerk(argc, argv);
     if (command == "seg") return run_seg(argc, argv);
     if (command == "length") return run_length(argc, argv);
+    if (command == "twin") return run_twin(argc, argv);
     if (command == "-h" || command == "--help" || command == "help") {
       std::cout << kUsage;
       return 0;

@@ -70,10 +70,13 @@ BENCHMARK(BM_ExtractVga)
     ->Args({0, 1})
     ->Unit(benchmark::kMillisecond);
 
-// The two halves System runs outside deterministic mode: detection beside the segmenter (arg 0), and the
-// 40 % mask's finish once the mask is there (arg 1).
+// The two halves System runs outside deterministic mode: detection beside the segmenter (finish 0), and the
+// 40 % mask's finish once the mask is there (finish 1), with the mask filled for the descriptors (fill 1,
+// the endoscope preset) or not.
 void BM_ExtractHalvesVga(benchmark::State& state) {
-  const maskslam::OrbExtractor extractor;
+  maskslam::OrbExtractorOptions options;
+  options.mask_fill = state.range(1) == 1;
+  const maskslam::OrbExtractor extractor(options);
   const maskslam::OrbDetection detection = extractor.detect(vga_image());
   for (auto _ : state) {
     if (state.range(0) == 0) {
@@ -85,7 +88,12 @@ void BM_ExtractHalvesVga(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_ExtractHalvesVga)->ArgName("finish")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExtractHalvesVga)
+    ->ArgNames({"finish", "fill"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_MatchBruteForce1000(benchmark::State& state) {
   const FramePair& pair = frame_pair();

@@ -99,3 +99,9 @@ foreach(case IN ITEMS "broken_segmenter|Segmenter: segment\\(\\) must return cv:
       ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/${name}.cpp)
   set_tests_properties(compile_fail_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}" TIMEOUT 300)
 endforeach()
+
+# examples/custom_policies.cpp: policies a user writes, through System<...> on a rendered world.
+if(TARGET custom_policies)
+  add_test(NAME example_custom_policies COMMAND custom_policies 120)
+  set_tests_properties(example_custom_policies PROPERTIES TIMEOUT ${test_timeout})
+endif()

@@ -332,7 +332,8 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
          << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
          << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
          << "  \"orb_features\": " << config.extractor.n_features << ", \"mask_support_radius\": "
-         << config.extractor.mask_support_radius << ",\n"
+         << config.extractor.mask_support_radius << ", \"mask_fill\": " << (config.extractor.mask_fill ? "true" : "false")
+         << ", \"mask_fill_margin\": " << config.extractor.mask_fill_margin << ",\n"
          << "  \"frames\": " << stats.size() << ",\n"
          << "  \"tracked_frames\": " << tracked << ",\n"
          << "  \"tracked_percent\": " << tracked_percent << ",\n"

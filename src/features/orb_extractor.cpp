@@ -267,6 +267,101 @@ void for_each_level(bool parallel, std::size_t n_levels, const Body& body) {
   }
 }
 
+// The pyramid of a grey level-0 image: each level resized from the one before (ORB-SLAM2's chain). Levels
+// already of the right size are overwritten in place.
+void build_pyramid(const cv::Mat& level0, const std::vector<double>& scales, std::vector<cv::Mat>& pyramid) {
+  pyramid.resize(scales.size());
+  pyramid[0] = level0;
+  for (std::size_t level = 1; level < scales.size(); ++level) {
+    const cv::Size size(cvRound(level0.cols / scales[level]), cvRound(level0.rows / scales[level]));
+    if (size.width < 1 || size.height < 1) {
+      pyramid[level].release();
+      continue;
+    }
+    cv::resize(pyramid[level - 1], pyramid[level], size, 0.0, 0.0, cv::INTER_LINEAR_EXACT);
+  }
+}
+
+// What orientation and descriptors read when the mask is filled (OrbExtractorOptions::mask_fill), with the
+// fill's scratch images. Kept per thread and overwritten frame after frame: fresh megabyte buffers every
+// frame cost more in page faults than the arithmetic does.
+struct FilledLevels {
+  cv::Mat hole, level0;
+  std::vector<cv::Mat> pyramid, smoothed;
+  std::vector<cv::Mat> values, weights;
+  cv::Mat value, filled, coarser, share, filled8;
+};
+
+// Push-pull interpolation (Gortler et al., "The Lumigraph", 1996) of the pixels of `out` under ws.hole:
+// weighted values and their weights are halved level by level until every pixel has support, then each
+// finer level takes the coarser one's value where its own weight falls short. A hole pixel gets a smooth
+// blend of the pixels around it and nothing of its own, so what lay under the mask cannot reach a descriptor.
+void fill_holes(FilledLevels& ws, cv::Mat& out) {
+  ws.values.resize(1);
+  ws.weights.resize(1);
+  // Weights exactly 0 and 1: 1 - 255 / 255 in float is not quite 0, and a hole pixel's own value would then
+  // decide the fill where no valid pixel is near.
+  cv::compare(ws.hole, 0, ws.filled8, cv::CMP_EQ);
+  ws.filled8.convertTo(ws.weights[0], CV_32F, 1.0 / 255.0);
+  if (cv::countNonZero(ws.weights[0]) == 0) return;
+  out.convertTo(ws.value, CV_32F);
+  cv::multiply(ws.value, ws.weights[0], ws.values[0]);
+  std::size_t top = 0;
+  for (;;) {
+    double least = 0.0;
+    cv::minMaxLoc(ws.weights[top], &least);
+    if (least > 0.0 || ws.weights[top].rows < 2 || ws.weights[top].cols < 2) break;
+    if (ws.values.size() == top + 1) {
+      ws.values.emplace_back();
+      ws.weights.emplace_back();
+    }
+    cv::pyrDown(ws.values[top], ws.values[top + 1]);
+    cv::pyrDown(ws.weights[top], ws.weights[top + 1]);
+    ++top;
+  }
+  cv::max(ws.weights[top], 1e-12, ws.share);
+  cv::divide(ws.values[top], ws.share, ws.filled);
+  for (std::size_t level = top; level-- > 0;) {
+    cv::pyrUp(ws.filled, ws.coarser, ws.values[level].size());
+    cv::subtract(cv::Scalar(1.0), ws.weights[level], ws.share);
+    cv::multiply(ws.share, ws.coarser, ws.share);
+    cv::add(ws.values[level], ws.share, ws.filled);
+  }
+  ws.filled.convertTo(ws.filled8, CV_8U);
+  ws.filled8.copyTo(out, ws.hole);
+}
+
+// The per-thread workspace of the fill.
+FilledLevels& filled_workspace() {
+  thread_local FilledLevels ws;
+  return ws;
+}
+
+// ws.hole = the mask grown by `margin` pixels (a square).
+const cv::Mat& grow_hole(FilledLevels& ws, const cv::Mat& mask, int margin) {
+  cv::compare(mask, 0, ws.hole, cv::CMP_NE);
+  if (margin > 0) {
+    const int side = 2 * margin + 1;
+    cv::dilate(ws.hole, ws.hole, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(side, side)));
+  }
+  return ws.hole;
+}
+
+// The pyramid and smoothed levels of `level0` with ws.hole filled in; only the levels with a budget are
+// smoothed.
+void fill_levels(FilledLevels& ws, const cv::Mat& level0, const std::vector<double>& scales,
+                 const std::vector<int>& budget, bool parallel) {
+  level0.copyTo(ws.level0);
+  fill_holes(ws, ws.level0);
+  build_pyramid(ws.level0, scales, ws.pyramid);
+  ws.smoothed.resize(scales.size());
+  for_each_level(parallel, scales.size(), [&](std::size_t level) {
+    if (budget[level] > 0) {
+      cv::GaussianBlur(ws.pyramid[level], ws.smoothed[level], cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
+    }
+  });
+}
+
 void check_image(const cv::Mat& image) {
   if (image.empty()) throw InputError("OrbExtractor: empty image");
   if (image.type() != CV_8UC1 && image.type() != CV_8UC3) {
@@ -496,6 +591,10 @@ OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
     reject("mask_support_radius must be in 0.." + std::to_string(kOrbEdge) + ", got " +
            std::to_string(options.mask_support_radius));
   }
+  if (options.mask_fill_margin < 0 || options.mask_fill_margin > kOrbEdge) {
+    reject("mask_fill_margin must be in 0.." + std::to_string(kOrbEdge) + ", got " +
+           std::to_string(options.mask_fill_margin));
+  }
   scales_.resize(static_cast<std::size_t>(options.n_levels));
   scales_[0] = 1.0;
   for (std::size_t level = 1; level < scales_.size(); ++level)
@@ -512,18 +611,10 @@ OrbDetection OrbExtractor::detect(const cv::Mat& image, const cv::Mat& mask) con
   OrbDetection detection;
   detection.image_size = image.size();
   const std::size_t n_levels = scales_.size();
-  std::vector<cv::Mat>& pyramid = detection.pyramid;
-  pyramid.resize(n_levels);
-  if (image.type() == CV_8UC3) {
-    cv::cvtColor(image, pyramid[0], cv::COLOR_BGR2GRAY);
-  } else {
-    pyramid[0] = image;
-  }
-  for (std::size_t level = 1; level < n_levels; ++level) {
-    const cv::Size size(cvRound(image.cols / scales_[level]), cvRound(image.rows / scales_[level]));
-    if (size.width < 1 || size.height < 1) break;
-    cv::resize(pyramid[level - 1], pyramid[level], size, 0.0, 0.0, cv::INTER_LINEAR_EXACT);
-  }
+  cv::Mat gray = image;
+  if (image.type() == CV_8UC3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  build_pyramid(gray, scales_, detection.pyramid);
+  const std::vector<cv::Mat>& pyramid = detection.pyramid;
   const MaskIndex mask_index(mask);
   detection.smoothed.resize(n_levels);
   detection.cells.resize(n_levels);
@@ -544,7 +635,11 @@ OrbFeatures OrbExtractor::extract(const OrbDetection& detection, const cv::Mat& 
   }
   check_mask(mask, detection.image_size);
   OrbFeatures features;
-  const MaskIndex mask_index(mask);
+  // With mask_fill, the mask grown by mask_fill_margin is both what corners are tested against and what the
+  // fill replaces, so a rim the mask leaves out neither makes corners nor reaches descriptors.
+  const bool fill = options_.mask_fill && !mask.empty() && cv::countNonZero(mask) > 0;
+  FilledLevels& filled = filled_workspace();
+  const MaskIndex mask_index(fill ? grow_hole(filled, mask, options_.mask_fill_margin) : mask);
   const std::vector<cv::Mat>& pyramid = detection.pyramid;
 
   std::vector<LevelCorners> level_corners(n_levels);
@@ -564,12 +659,21 @@ OrbFeatures OrbExtractor::extract(const OrbDetection& detection, const cv::Mat& 
   }
   const std::vector<int> budget = level_budgets(options_.n_features, options_.scale_factor, capacity);
 
+  // Orientation and descriptors read the images with the mask filled in from around it.
+  const std::vector<cv::Mat>* described = &pyramid;
+  const std::vector<cv::Mat>* described_smoothed = &detection.smoothed;
+  if (fill) {
+    fill_levels(filled, pyramid[0], scales_, budget, options_.parallel_levels);
+    described = &filled.pyramid;
+    described_smoothed = &filled.smoothed;
+  }
+
   std::vector<std::vector<cv::KeyPoint>> level_keypoints(n_levels);
   std::vector<cv::Mat> level_descriptors(n_levels);
   for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
     if (budget[level] == 0) return;
     const std::vector<int> kept = distribute_quadtree(corners[level], budget[level], detection_area(pyramid[level]));
-    const cv::Mat& smoothed = detection.smoothed[level];
+    const cv::Mat& smoothed = (*described_smoothed)[level];
     const float scale = static_cast<float>(scales_[level]);
     std::vector<cv::KeyPoint>& keypoints = level_keypoints[level];
     cv::Mat& descriptors = level_descriptors[level];
@@ -577,7 +681,7 @@ OrbFeatures OrbExtractor::extract(const OrbDetection& detection, const cv::Mat& 
     descriptors.create(static_cast<int>(kept.size()), kOrbDescriptorBytes, CV_8UC1);
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const cv::KeyPoint& corner = corners[level][static_cast<std::size_t>(kept[i])];
-      const float angle = intensity_centroid_angle(pyramid[level], corner.pt);
+      const float angle = intensity_centroid_angle((*described)[level], corner.pt);
       compute_orb_descriptor(smoothed, corner.pt, angle, descriptors.ptr<std::uint8_t>(static_cast<int>(i)));
       keypoints.emplace_back(corner.pt * scale, static_cast<float>(kOrbPatchSize) * scale, angle, corner.response,
                              static_cast<int>(level));

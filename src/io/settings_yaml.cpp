@@ -77,13 +77,13 @@ void read_into(const SettingsReader& reader, const std::string& key, std::option
   if (const auto v = reader.integer(key)) value = *v;
 }
 
-void require(const SettingsReader& reader, bool condition, const std::string& key, const char* requirement) {
-  if (!condition) reader.fail(key, std::string("must be ") + requirement);
+void require(const SettingsReader& reader, bool condition, const std::string& key, const std::string& requirement) {
+  if (!condition) reader.fail(key, "must be " + requirement);
 }
 
 template <class T, class InRange>
 void read_checked(const SettingsReader& reader, const std::string& key, std::optional<T>& value, InRange in_range,
-                  const char* requirement) {
+                  const std::string& requirement) {
   read_into(reader, key, value);
   if (value) require(reader, in_range(*value), key, requirement);
 }
@@ -128,13 +128,21 @@ CameraSettings parse(const SettingsReader& reader) {
   // Each optional key is read and checked in one place: an absent one leaves the preset's value.
   const auto positive = [](auto v) { return v > 0; };
   const auto at_least = [](double bound) { return [bound](auto v) { return v >= bound; }; };
+  // The extractor's own ranges (OrbExtractorOptions), checked here so that the error names the key and file.
+  const auto between = [](int low, int high) { return [low, high](int v) { return v >= low && v <= high; }; };
+  const auto range = [](int low, int high) { return "in " + std::to_string(low) + ".." + std::to_string(high); };
   OrbSettings& orb = settings.orb;
-  read_checked(reader, "ORBextractor.nFeatures", orb.n_features, positive, "positive");
+  read_checked(reader, "ORBextractor.nFeatures", orb.n_features, between(1, kMaxOrbFeatures), range(1, kMaxOrbFeatures));
   read_checked(reader, "ORBextractor.scaleFactor", orb.scale_factor, [](double v) { return v > 1; }, "greater than 1");
-  read_checked(reader, "ORBextractor.nLevels", orb.n_levels, at_least(1), "at least 1");
-  read_checked(reader, "ORBextractor.iniThFAST", orb.ini_th_fast, positive, "positive");
-  read_checked(reader, "ORBextractor.minThFAST", orb.min_th_fast, positive, "positive");
-  read_checked(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius, at_least(0), "at least 0");
+  read_checked(reader, "ORBextractor.nLevels", orb.n_levels, between(1, kMaxOrbLevels), range(1, kMaxOrbLevels));
+  read_checked(reader, "ORBextractor.iniThFAST", orb.ini_th_fast, between(1, 255), range(1, 255));
+  read_checked(reader, "ORBextractor.minThFAST", orb.min_th_fast, between(1, 255), range(1, 255));
+  read_checked(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius, between(0, kOrbEdge), range(0, kOrbEdge));
+  if (const auto fill = reader.integer("ORBextractor.maskFill")) {
+    require(reader, *fill == 0 || *fill == 1, "ORBextractor.maskFill", "0 or 1");
+    orb.mask_fill = *fill == 1;
+  }
+  read_checked(reader, "ORBextractor.maskFillMargin", orb.mask_fill_margin, between(0, kOrbEdge), range(0, kOrbEdge));
 
   // The ranges SystemConfig::validate() enforces, checked here so that the error names the key and the file.
   TrackerSettings& tracker = settings.tracker;
@@ -202,6 +210,8 @@ std::string settings_to_string(const CameraSettings& settings) {
       << "ORBextractor.minThFAST: " << orb.min_th_fast.value_or(preset.min_th_fast) << "\n";
   // ORB-SLAM has no such key; written only when stated, so files for it stay as it writes them.
   if (orb.mask_support_radius) out << "ORBextractor.maskSupportRadius: " << *orb.mask_support_radius << "\n";
+  if (orb.mask_fill) out << "ORBextractor.maskFill: " << (*orb.mask_fill ? 1 : 0) << "\n";
+  if (orb.mask_fill_margin) out << "ORBextractor.maskFillMargin: " << *orb.mask_fill_margin << "\n";
   const TrackerSettings& t = settings.tracker;
   const auto stated = [&](const char* key, const auto& value) {
     if (value) out << "Tracker." << key << ": " << *value << "\n";
@@ -229,6 +239,8 @@ SystemConfig apply_settings(const CameraSettings& settings, SystemConfig config)
   extractor.ini_th_fast = orb.ini_th_fast.value_or(extractor.ini_th_fast);
   extractor.min_th_fast = orb.min_th_fast.value_or(extractor.min_th_fast);
   extractor.mask_support_radius = orb.mask_support_radius.value_or(extractor.mask_support_radius);
+  extractor.mask_fill = orb.mask_fill.value_or(extractor.mask_fill);
+  extractor.mask_fill_margin = orb.mask_fill_margin.value_or(extractor.mask_fill_margin);
   const TrackerSettings& from = settings.tracker;
   TrackerOptions& tracker = config.tracker;
   tracker.init_search_radius = float(from.init_search_radius.value_or(tracker.init_search_radius));

@@ -55,8 +55,8 @@ case_ overflowing_dilation 2 "--mask-dilation takes a count, got 99999999999" no
 case_ missing_model 1 "/no/such/net.onnx" none -- "$slam" --dataset "tum:$work/data" --segmenter ternausnet --model /no/such/net.onnx
 case_ model_for_rules 2 "--model needs --segmenter ternausnet, icnet or fcn8s" none -- "$slam" --dataset "tum:$work/data" --model x.onnx
 case_ no_dataset_folder 1 "no such dataset folder" none -- "$slam" --dataset tum:/nonexistent/dataset
-case_ levels 1 "n_levels must be in 1..32, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
-case_ features 1 "n_features must be in 1..100000, got 1000000000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"
+case_ levels 1 "ORBextractor.nLevels must be in 1..32" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
+case_ features 1 "ORBextractor.nFeatures must be in 1..100000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"
 case_ all_unreadable 1 "the dataset has no frames it can read" none -- "$slam" --dataset "tum:$work/unreadable" --max-frames 5
 # The other programs keep the same codes.
 synth="$bin/maskslam-synth"

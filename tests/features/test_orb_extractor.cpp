@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "maskslam/error.hpp"
+#include "maskslam/eval/feature_difference.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/features/synthetic_texture.hpp"
 
@@ -297,6 +298,47 @@ TEST_CASE("OrbExtractor counts the corners the mask removed", "[orb]") {
   CHECK(ring_left.corners_masked + ring_right.corners_masked > detected);
 }
 
+TEST_CASE("With the mask filled, what lies under it reaches no keypoint and no descriptor", "[orb]") {
+  // The twin test: the same static scene with and without things in front, under the same mask. The things
+  // are drawn anti-aliased and the mask is not, so a one-pixel rim of blended pixels lies outside it.
+  const cv::Mat background = vga_texture();
+  cv::Mat mask(kVga, CV_8UC1, cv::Scalar(0));
+  cv::Mat with_things = background.clone();
+  const cv::Rect box(200, 140, 220, 200);
+  maskslam::synthetic_texture(box.size(), 9).copyTo(with_things(box));
+  mask(box).setTo(255);
+  for (const cv::Point centre : {cv::Point(520, 380), cv::Point(110, 90)}) {
+    cv::circle(with_things, centre, 60, cv::Scalar(240), cv::FILLED, cv::LINE_AA);
+    cv::circle(mask, centre, 60, cv::Scalar(255), cv::FILLED);
+  }
+  cv::Mat outside;
+  cv::absdiff(background, with_things, outside);
+  outside.setTo(0, mask);
+  REQUIRE(cv::countNonZero(outside) > 100);
+
+  const OrbExtractor filled(with([](OrbExtractorOptions& o) { o.mask_fill = true; }));
+  const OrbFeatures twin = filled.extract(background, mask);
+  REQUIRE(twin.keypoints.size() >= 950);
+  const maskslam::FeatureDifference with_fill = maskslam::compare_features(twin, filled.extract(with_things, mask));
+  const OrbExtractor unfilled;
+  const OrbFeatures unfilled_twin = unfilled.extract(background, mask);
+  const maskslam::FeatureDifference without_fill = maskslam::compare_features(unfilled_twin, unfilled.extract(with_things, mask));
+  INFO("keypoints / descriptors that differ from the twin's: " << with_fill.missing << " / "
+       << with_fill.changed << " filled, " << without_fill.missing << " / " << without_fill.changed
+       << " not");
+  // Without the fill, a fifth of the keypoints turn (orientation reads the disc) or change their bits.
+  CHECK(without_fill.missing + without_fill.changed >= static_cast<int>(twin.keypoints.size()) / 5);
+  // Left over: corners of the coarsest levels, whose pixels blend a wider neighbourhood than the grown mask.
+  CHECK(with_fill.missing <= 3);
+  CHECK(with_fill.changed == 0);
+  // Far from the mask nothing changes: the fill touches only descriptors whose patch reaches it.
+  CHECK(maskslam::compare_features(unfilled_twin, twin).changed < static_cast<int>(twin.keypoints.size()) / 4);
+
+  CHECK_THROWS_AS(OrbExtractor(with([](OrbExtractorOptions& o) { o.mask_fill_margin = -1; })), InputError);
+  CHECK_THROWS_AS(OrbExtractor(with([](OrbExtractorOptions& o) { o.mask_fill_margin = maskslam::kOrbEdge + 1; })),
+                  InputError);
+}
+
 TEST_CASE("A detection finished with the mask gives the features of masked extraction", "[orb]") {
   const OrbExtractor extractor;
   cv::Mat image = vga_texture();
@@ -316,6 +358,10 @@ TEST_CASE("A detection finished with the mask gives the features of masked extra
   cv::Mat other(kVga, CV_8UC1, cv::Scalar(0));
   other(cv::Rect(300, 0, 340, 480)).setTo(255);
   CHECK(same_features(extractor.extract(extractor.detect(image, other), mask), masked));
+  // The fill acts in the second half only, so it keeps that equality.
+  const OrbExtractor filled(with([](OrbExtractorOptions& o) { o.mask_fill = true; }));
+  CHECK(same_features(filled.extract(filled.detect(image), mask), filled.extract(image, mask)));
+  CHECK_FALSE(same_features(filled.extract(image, mask), masked));
 
   CHECK_THROWS_AS(extractor.extract(extractor.detect(image), cv::Mat(480, 639, CV_8UC1, cv::Scalar(0))), InputError);
   const OrbExtractor four_levels(with([](OrbExtractorOptions& o) { o.n_levels = 4; }));

@@ -91,11 +91,13 @@ TEST_CASE("Settings: defaults for optional keys, YAML without the directive", "[
   CHECK_FALSE(s.orb.ini_th_fast);
   CHECK_FALSE(s.orb.min_th_fast);
   CHECK_FALSE(s.orb.mask_support_radius);
+  CHECK_FALSE(s.orb.mask_fill);
+  CHECK_FALSE(s.orb.mask_fill_margin);
   // ORB-SLAM2 reads every ORBextractor key, so a written file states them all.
   const std::string written = settings_to_string(s);
   CHECK_THAT(written, Catch::Contains("ORBextractor.nFeatures: 1000\n") && Catch::Contains("ORBextractor.nLevels: 8\n") &&
                           Catch::Contains("ORBextractor.scaleFactor: 1.2\n") && Catch::Contains("ORBextractor.minThFAST: 7\n"));
-  CHECK_THAT(written, !Catch::Contains("maskSupportRadius"));
+  CHECK_THAT(written, !Catch::Contains("maskSupportRadius") && !Catch::Contains("maskFill"));
   const CameraSettings plain = read_settings_from_string("Camera.fx: 1\nCamera.fy: 2\nCamera.cx: 3\nCamera.cy: 4\nCamera.RGB: 0\n", "x");
   CHECK(plain.camera.cy == 4.0);
   CHECK_FALSE(plain.rgb);
@@ -116,7 +118,7 @@ TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable",
   s.camera.height = 480;
   s.fps = 20;
   s.rgb = false;
-  s.orb = {1500, 1.25, 6, 25, 9, 5};
+  s.orb = {1500, 1.25, 6, 25, 9, 5, false, 4};
   const auto dir = test::scratch_dir("settings_round_trip");
   const std::string path = (dir / "out.yaml").string();
   write_settings(path, s);
@@ -140,6 +142,8 @@ TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable",
   CHECK(r.orb.ini_th_fast == 25);
   CHECK(r.orb.min_th_fast == 9);
   CHECK(r.orb.mask_support_radius == 5);
+  CHECK(r.orb.mask_fill == false);
+  CHECK(r.orb.mask_fill_margin == 4);
 
   // ORB-SLAM2 opens the file by path and reads each key as a float or int; its check is isOpened().
   cv::FileStorage orbslam2(path, cv::FileStorage::READ);
@@ -166,14 +170,23 @@ TEST_CASE("Settings: missing or invalid keys name the key and the file", "[io][s
   CHECK_THAT(error_of(kMinimal + "Camera.RGB: 2\n"), Catch::Contains("Camera.RGB must be 0 or 1"));
   CHECK_THAT(error_of(kMinimal + "Camera.type: \"KannalaBrandt8\"\n"), Catch::Contains("Camera.type"));
   CHECK_THAT(error_of(kMinimal + "Camera.type: 3\n"), Catch::Contains("Camera.type must be a string"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 0\n"), Catch::Contains("ORBextractor.nFeatures must be positive"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 0\n"), Catch::Contains("ORBextractor.nFeatures must be in 1..100000"));
   CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 1e12\n"), Catch::Contains("ORBextractor.nFeatures must be an integer"));
   CHECK_THAT(error_of(kMinimal + "ORBextractor.scaleFactor: 1.0\n"), Catch::Contains("ORBextractor.scaleFactor must be greater than 1"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be at least 1"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be positive"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be positive"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be in 1..32"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be in 1..255"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be in 1..255"));
   CHECK_THAT(error_of(kMinimal + "ORBextractor.maskSupportRadius: -1\n"),
-             Catch::Contains("ORBextractor.maskSupportRadius must be at least 0"));
+             Catch::Contains("ORBextractor.maskSupportRadius must be in 0..19"));
+  // The extractor's upper bounds too, so that the error names the key and the file instead of OrbExtractor.
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 100001\n"), Catch::Contains("nFeatures must be in 1..100000"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 33\n"), Catch::Contains("nLevels must be in 1..32"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: 256\n"), Catch::Contains("iniThFAST must be in 1..255"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskSupportRadius: 20\n"), Catch::Contains("maskSupportRadius must be in 0..19"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFillMargin: 20\n"), Catch::Contains("maskFillMargin must be in 0..19"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFill: 2\n"), Catch::Contains("ORBextractor.maskFill must be 0 or 1"));
+  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFillMargin: -1\n"),
+             Catch::Contains("ORBextractor.maskFillMargin must be in 0..19"));
   CHECK_THAT(error_of("%YAML:1.0\nCamera.fx: [1, \n"), Catch::Contains("not readable YAML"));
   CHECK_THAT(error_of(""), Catch::Contains("cam.yaml"));
   // Text on which OpenCV 4.6's parser never returns, found by fuzzing: refused before it gets there.

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <limits>
 #include <map>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "../support/process_threads.hpp"
@@ -49,17 +50,23 @@ SystemConfig deterministic_config(const World& world, int n_features = 600, Syst
   return config;
 }
 
+// With `masks_from`, the images are `options`' world's and the masks that world's: run on a static world
+// with a dynamic world's masks, that is the dynamic world's twin (the same scene with nothing moving).
 template <class R>
 RunSummary run(const std::string& kind, const WorldOptions& options, int n_features = 600,
-               std::size_t max_frames = std::numeric_limits<std::size_t>::max(), const SystemConfig& preset = {}) {
+               std::size_t max_frames = std::numeric_limits<std::size_t>::max(), const SystemConfig& preset = {},
+               const std::optional<WorldOptions>& masks_from = std::nullopt) {
   const World world = make_world(kind, options);
   System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world, n_features, preset));
   SyntheticSequence sequence(world);
+  std::optional<SyntheticSequence> masks;
+  if (masks_from) masks.emplace(make_world(kind, *masks_from));
   RunSummary summary;
   bool initialised = false;
   while (summary.frames < max_frames) {
-    const auto frame = sequence.next();
+    auto frame = sequence.next();
     if (!frame) break;
+    if (masks) frame->mask = masks->next().value().mask;
     const TrackResult result = slam.track(*frame);
     ++summary.frames;
     initialised = initialised || result.state == TrackingState::Ok;
@@ -141,6 +148,31 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   // 2 %, not the 1 % of 640x480.
   CHECK(masked_rmse < 0.02 * masked.path_length);
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
+}
+
+TEST_CASE("Filling the mask closes the leak: the masked instruments cost no more than the view they hide",
+          "[system][accuracy]") {
+  // The twin is the static world under the dynamic world's masks: the view the mask leaves, nothing moving.
+  // Without the fill, orientation and descriptors near an instrument read its pixels, and the masked run
+  // lost against its twin; with it, what lies under the mask reaches no feature. Seed 68 was not among the
+  // seeds the default was chosen on (61-66).
+  WorldOptions dynamic = small_world(150, true);
+  dynamic.seed = 68;
+  WorldOptions still = dynamic;
+  still.moving_objects = false;
+  const auto all = std::numeric_limits<std::size_t>::max();
+  SystemConfig filled;
+  filled.extractor.mask_fill = true;
+  const double twin = ate_rmse(run<MaskRejector>("endoscope", still, 600, all, filled, dynamic));
+  const double masked = ate_rmse(run<MaskRejector>("endoscope", dynamic, 600, all, filled));
+  const double twin_unfilled = ate_rmse(run<MaskRejector>("endoscope", still, 600, all, {}, dynamic));
+  const double masked_unfilled = ate_rmse(run<MaskRejector>("endoscope", dynamic, 600, all, {}));
+  INFO("ATE filled: twin " << twin << ", masked " << masked << "; unfilled: twin " << twin_unfilled << ", masked "
+                           << masked_unfilled);
+  // Measured: filled 0.000119 and 0.000107 (0.90x); unfilled 0.000135 and 0.000256 (1.89x).
+  CHECK(masked_unfilled >= 1.6 * twin_unfilled);
+  CHECK(masked <= 1.25 * twin);
+  CHECK(masked <= 0.6 * masked_unfilled);
 }
 
 TEST_CASE("A deterministic run is bit-for-bit repeatable, whatever OpenCV's thread count", "[system]") {
@@ -233,6 +265,8 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
     return std::string("no error");
   };
   using Catch::Matchers::Contains;
+  // The initialisation's doubled budget is capped at the extractor's maximum instead of refused.
+  CHECK(message_for([](SystemConfig& c) { c.extractor.n_features = kMaxOrbFeatures; }) == "no error");
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = std::nan(""); }),
              Contains("mapper.max_parallax_cosine must be in (0, 1], got nan"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = 1.5; }),

@@ -67,6 +67,16 @@ struct OrbExtractorOptions {
   /// corner is made by the rim and moves with it, though its own pixel is static. 0 checks only the corner's
   /// own pixel, as the seeds' rejection does.
   int mask_support_radius = 3;
+  /// Orientation and rBRIEF read a disc of radius 15 pixels of the keypoint's level, which near a moving
+  /// object holds pixels that move with it. With mask_fill they read the image with the masked pixels
+  /// replaced by a smooth fill from the pixels around them (push-pull interpolation), so that nothing under
+  /// the mask reaches a descriptor; the mask is first grown by mask_fill_margin level-0 pixels (0..kOrbEdge),
+  /// which the corner test then uses too, to take in the rim a binary mask leaves out (anti-aliasing, blur).
+  /// It also takes from the descriptors near the mask what the static scene behind it would have given, so
+  /// it is off by default, as ORB-SLAM reads the image as it is; the endoscope preset turns it on
+  /// (docs/slam.md, "What the mask costs"). Costs about 3 ms a 640x480 frame with a mask.
+  bool mask_fill = false;
+  int mask_fill_margin = 2;
 };
 
 /// The half of extraction that needs no mask: the pyramid, its smoothed levels and each FAST cell's corners

@@ -42,6 +42,10 @@ struct OrbSettings {
   std::optional<int> min_th_fast;
   /// maskslam's own key, ORBextractor.maskSupportRadius: OrbExtractorOptions::mask_support_radius.
   std::optional<int> mask_support_radius;
+  /// maskslam's own keys, ORBextractor.maskFill (0 or 1) and ORBextractor.maskFillMargin:
+  /// OrbExtractorOptions::mask_fill and mask_fill_margin.
+  std::optional<bool> mask_fill;
+  std::optional<int> mask_fill_margin;
 };
 
 /// Tracker options the file states, under maskslam's own Tracker.* keys (the TrackerOptions member of the

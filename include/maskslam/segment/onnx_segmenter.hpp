@@ -48,7 +48,7 @@ class OnnxSegmenter {
     /// The .onnx file.
     std::string model_path;
     /// The network input is resized to exactly this size when it is non-empty; otherwise the frame is
-    /// resized to processing_width and padded (reflected) on the right and bottom to a multiple of
+    /// resized to processing_width and padded (edge pixels replicated) on the right and bottom to a multiple of
     /// size_multiple, and the padding is cut off the output again.
     cv::Size input_size{};
     /// Frame width the network sees when input_size is empty (aspect ratio kept; 0 = the frame's own width).

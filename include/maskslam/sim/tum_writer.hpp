@@ -3,12 +3,10 @@
 #include <functional>
 #include <string>
 
+#include "maskslam/io/file_sequence.hpp"
 #include "maskslam/sim/world.hpp"
 
 namespace maskslam {
-
-/// Depth PNGs store metres * kTumDepthScale as 16-bit integers, as the TUM RGB-D benchmark does.
-inline constexpr double kTumDepthScale = 5000.0;
 
 /// Renders every frame of `world` into `directory` in TUM RGB-D layout: rgb/, depth/ (16-bit, 0 where the
 /// depth is unknown or beyond 65535 / kTumDepthScale = 13.1 m) and mask/ (255 = untrusted) PNGs sharing

@@ -17,6 +17,7 @@
 /// keyframe after the other, a closed loop's global bundle adjustment on a third (merged when it is done),
 /// and segmentation beside feature extraction.
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -253,7 +254,9 @@ class System {
   }
   static OrbExtractorOptions initialisation_extractor(const SystemConfig& config) {
     OrbExtractorOptions options = config.extractor;
-    options.n_features *= config.init_feature_factor;
+    // Capped, so that a budget the extractor accepts is not refused once multiplied.
+    options.n_features = static_cast<int>(
+        std::min<long>(static_cast<long>(options.n_features) * config.init_feature_factor, kMaxOrbFeatures));
     return options;
   }
 

@@ -165,10 +165,12 @@ inline SystemConfig driving_config() {
 }
 
 /// Settings for endoscopy (EndoscopePreset): new points need only ORB-SLAM's initialiser parallax, as the
-/// creeping camera would otherwise make a keyframe nearly every frame (docs/slam.md, "Presets").
+/// creeping camera would otherwise make a keyframe nearly every frame, and descriptors read the image with
+/// the instruments filled in (OrbExtractorOptions::mask_fill; docs/slam.md, "Presets").
 inline SystemConfig endoscope_config() {
   SystemConfig config;
   config.mapper.max_parallax_cosine = kInitialiserParallaxCosine;
+  config.extractor.mask_fill = true;
   return config;
 }
 
