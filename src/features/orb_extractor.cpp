@@ -267,6 +267,11 @@ void for_each_level(bool parallel, std::size_t n_levels, const Body& body) {
   }
 }
 
+// The smoothing rBRIEF samples (smooth_for_orb), into `out` so that a buffer of the right size is reused.
+void smooth_into(const cv::Mat& image, cv::Mat& out) {
+  cv::GaussianBlur(image, out, cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
+}
+
 // The pyramid of a grey level-0 image: each level resized from the one before (ORB-SLAM2's chain). Levels
 // already of the right size are overwritten in place.
 void build_pyramid(const cv::Mat& level0, const std::vector<double>& scales, std::vector<cv::Mat>& pyramid) {
@@ -356,9 +361,7 @@ void fill_levels(FilledLevels& ws, const cv::Mat& level0, const std::vector<doub
   build_pyramid(ws.level0, scales, ws.pyramid);
   ws.smoothed.resize(scales.size());
   for_each_level(parallel, scales.size(), [&](std::size_t level) {
-    if (budget[level] > 0) {
-      cv::GaussianBlur(ws.pyramid[level], ws.smoothed[level], cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
-    }
+    if (budget[level] > 0) smooth_into(ws.pyramid[level], ws.smoothed[level]);
   });
 }
 
@@ -563,7 +566,7 @@ void compute_orb_descriptor(const cv::Mat& smoothed, cv::Point2f level_point, fl
 
 cv::Mat smooth_for_orb(const cv::Mat& image) {
   cv::Mat smoothed;
-  cv::GaussianBlur(image, smoothed, cv::Size(7, 7), 2.0, 2.0, cv::BORDER_REFLECT_101);
+  smooth_into(image, smoothed);
   return smoothed;
 }
 
