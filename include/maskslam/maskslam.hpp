@@ -11,6 +11,7 @@
 #include "maskslam/concepts/sequence.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/feature_difference.hpp"
 #include "maskslam/eval/jerk.hpp"
 #include "maskslam/eval/motion_jumps.hpp"
 #include "maskslam/eval/rpe.hpp"

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "maskslam/place/vocabulary.hpp"
-#include "maskslam/slam/map_point.hpp"
+#include "maskslam/slam/ids.hpp"
 
 namespace maskslam {
 

@@ -1,15 +1,12 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <map>
 #include <opencv2/core.hpp>
 
-namespace maskslam {
+#include "maskslam/slam/ids.hpp"
 
-using KeyFrameId = std::uint32_t;
-using MapPointId = std::uint32_t;
-inline constexpr MapPointId kNoMapPoint = 0xffffffffu;
+namespace maskslam {
 
 /// A triangulated static point of the world (metres) and the keyframe keypoints that observe it.
 struct MapPoint {
