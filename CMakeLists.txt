@@ -16,6 +16,7 @@ option(MASKSLAM_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_T
 option(MASKSLAM_BUILD_APPS "Build the command-line tools and examples" ${PROJECT_IS_TOP_LEVEL})
 option(MASKSLAM_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(MASKSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MASKSLAM_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -35,6 +36,14 @@ if(MASKSLAM_SANITIZE)
   # ASan's malloc is 16-byte aligned on x86-64, so telling Eigen so makes both sides agree.
   # The libstdc++ assertions add bounds checks that ASan cannot see: an index past size() but within capacity().
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1 _GLIBCXX_ASSERTIONS)
+endif()
+
+if(MASKSLAM_SANITIZE_THREAD)
+  if(MASKSLAM_SANITIZE)
+    message(FATAL_ERROR "MASKSLAM_SANITIZE and MASKSLAM_SANITIZE_THREAD exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Warnings apply to our own code only; OpenCV, Eigen and Ceres arrive through imported targets, whose

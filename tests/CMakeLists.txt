@@ -9,7 +9,7 @@ target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
 # masked underwater world: 56 s Release, 427 s instrumented on a loaded 2-core machine), which puts the loop
 # test past 600 s there. The SLAM programs' test (127 s instrumented) shares the same guard.
 set(test_timeout 600)
-if(MASKSLAM_SANITIZE)
+if(MASKSLAM_SANITIZE OR MASKSLAM_SANITIZE_THREAD)
   set(test_timeout 1800)
 endif()
 
