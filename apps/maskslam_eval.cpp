@@ -42,7 +42,7 @@ constexpr const char* kUsage = R"(usage:
       prints iou= dice= pixel_accuracy= (per-image mean) micro_iou= micro_dice= micro_pixel_accuracy= n=
   maskslam-eval twin TWIN_DIR DYNAMIC_DIR [--every N] [--settings camera.yaml]
       extracts every Nth frame of a dynamic TUM world and of its static twin with the dynamic world's mask,
-      with the mask filled (the default) and not, and prints per frame the keypoints of the dynamic frame the
+      with the mask filled (ORBextractor.maskFill 1) and not, and prints per frame the keypoints of the dynamic frame the
       twin lacks and those whose descriptor differs: keypoints= missing= changed= missing_unfilled=
       changed_unfilled= n= (means per frame)
 Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.

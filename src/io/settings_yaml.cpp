@@ -88,6 +88,20 @@ void read_checked(const SettingsReader& reader, const std::string& key, std::opt
   if (value) require(reader, in_range(*value), key, requirement);
 }
 
+// An integer key in [low, high], with the range in the message.
+void read_between(const SettingsReader& reader, const std::string& key, std::optional<int>& value, int low, int high) {
+  read_checked(reader, key, value, [&](int v) { return v >= low && v <= high; },
+               "in " + std::to_string(low) + ".." + std::to_string(high));
+}
+
+// A 0-or-1 key as a flag; empty when absent.
+std::optional<bool> read_flag(const SettingsReader& reader, const std::string& key) {
+  const auto value = reader.integer(key);
+  if (!value) return std::nullopt;
+  require(reader, *value == 0 || *value == 1, key, "0 or 1");
+  return *value == 1;
+}
+
 CameraSettings parse(const SettingsReader& reader) {
   // ORB-SLAM3's versioned files number the cameras (Camera1.fx); older ones and ORB-SLAM2 use Camera.fx.
   const std::string prefix = reader.has("Camera1.fx") ? "Camera1." : "Camera.";
@@ -120,29 +134,21 @@ CameraSettings parse(const SettingsReader& reader) {
 
   read_into(reader, "Camera.fps", settings.fps);
   require(reader, settings.fps > 0, "Camera.fps", "positive");
-  if (const auto rgb = reader.integer("Camera.RGB")) {
-    require(reader, *rgb == 0 || *rgb == 1, "Camera.RGB", "0 or 1");
-    settings.rgb = *rgb == 1;
-  }
+  settings.rgb = read_flag(reader, "Camera.RGB").value_or(settings.rgb);
 
   // Each optional key is read and checked in one place: an absent one leaves the preset's value.
   const auto positive = [](auto v) { return v > 0; };
   const auto at_least = [](double bound) { return [bound](auto v) { return v >= bound; }; };
   // The extractor's own ranges (OrbExtractorOptions), checked here so that the error names the key and file.
-  const auto between = [](int low, int high) { return [low, high](int v) { return v >= low && v <= high; }; };
-  const auto range = [](int low, int high) { return "in " + std::to_string(low) + ".." + std::to_string(high); };
   OrbSettings& orb = settings.orb;
-  read_checked(reader, "ORBextractor.nFeatures", orb.n_features, between(1, kMaxOrbFeatures), range(1, kMaxOrbFeatures));
+  read_between(reader, "ORBextractor.nFeatures", orb.n_features, 1, kMaxOrbFeatures);
   read_checked(reader, "ORBextractor.scaleFactor", orb.scale_factor, [](double v) { return v > 1; }, "greater than 1");
-  read_checked(reader, "ORBextractor.nLevels", orb.n_levels, between(1, kMaxOrbLevels), range(1, kMaxOrbLevels));
-  read_checked(reader, "ORBextractor.iniThFAST", orb.ini_th_fast, between(1, 255), range(1, 255));
-  read_checked(reader, "ORBextractor.minThFAST", orb.min_th_fast, between(1, 255), range(1, 255));
-  read_checked(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius, between(0, kOrbEdge), range(0, kOrbEdge));
-  if (const auto fill = reader.integer("ORBextractor.maskFill")) {
-    require(reader, *fill == 0 || *fill == 1, "ORBextractor.maskFill", "0 or 1");
-    orb.mask_fill = *fill == 1;
-  }
-  read_checked(reader, "ORBextractor.maskFillMargin", orb.mask_fill_margin, between(0, kOrbEdge), range(0, kOrbEdge));
+  read_between(reader, "ORBextractor.nLevels", orb.n_levels, 1, kMaxOrbLevels);
+  read_between(reader, "ORBextractor.iniThFAST", orb.ini_th_fast, 1, 255);
+  read_between(reader, "ORBextractor.minThFAST", orb.min_th_fast, 1, 255);
+  read_between(reader, "ORBextractor.maskSupportRadius", orb.mask_support_radius, 0, kOrbEdge);
+  orb.mask_fill = read_flag(reader, "ORBextractor.maskFill");
+  read_between(reader, "ORBextractor.maskFillMargin", orb.mask_fill_margin, 0, kOrbEdge);
 
   // The ranges SystemConfig::validate() enforces, checked here so that the error names the key and the file.
   TrackerSettings& tracker = settings.tracker;
