@@ -25,7 +25,6 @@ LocalMapper::LocalMapper(Map& map, const PinholeCamera& camera, const MapperOpti
     : map_(map), camera_(camera), options_(options), backend_(backend) {}
 
 KeyFrameId LocalMapper::insert_keyframe(const Frame& frame) {
-  std::lock_guard lock(map_.mutex());
   const KeyFrameId id = map_.add_keyframe(make_keyframe(frame));
   for (MapPointId point : map_.keyframe(id).map_points) {
     if (point == kNoMapPoint || !map_.has_point(point)) continue;

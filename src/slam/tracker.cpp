@@ -42,7 +42,7 @@ void Tracker::reset() {
   records_.clear();
 }
 
-TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
+TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserter& insert) {
   TrackResult result;
   result.keypoints_extracted = frame.extracted;
   result.keypoints_rejected = frame.rejected;
@@ -108,12 +108,17 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle) {
   result.state = TrackingState::Ok;
   result.T_world_camera = frame.T_camera_world.inverse();
   result.tracked_points = frame.matched_inliers();
+  result.median_depth = map_.median_depth(frame.T_camera_world, frame.inlier_points());
   const KeyframeNeed need = need_keyframe(frame, mapper_idle);
   result.new_keyframe = need == KeyframeNeed::Now;
   result.keyframe_deferred = need == KeyframeNeed::WhenMapperFree;
   most_tracked_since_keyframe_ = std::max(most_tracked_since_keyframe_, result.tracked_points);
   discard_outliers(frame);
   last_frame_ = frame;
+  if (result.new_keyframe) {
+    result.keyframe = insert(frame);
+    keyframe_inserted(*result.keyframe);
+  }
   return result;
 }
 

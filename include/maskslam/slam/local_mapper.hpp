@@ -28,8 +28,8 @@ class LocalMapper {
 
   LocalMapper(Map& map, const PinholeCamera& camera, const MapperOptions& options, BackendRef backend);
 
-  /// Turns the frame into a keyframe of the map (its tracked points observed by it). Quick: the tracker
-  /// calls it inline so the new keyframe is its reference at once.
+  /// Turns the frame into a keyframe of the map (its tracked points observed by it), with the map locked by
+  /// the caller. Quick: the tracker calls it inline so the new keyframe is its reference at once.
   KeyFrameId insert_keyframe(const Frame& frame);
   /// The mapping proper of an inserted keyframe, what runs on the mapper thread: add_new_points, then
   /// refine_around.

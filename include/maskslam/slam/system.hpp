@@ -161,23 +161,15 @@ class System {
     const auto tracking_start = std::chrono::steady_clock::now();
     Frame frame = detail::build_frame(image, features, keep, camera_, frame_index_++, timestamp);
     previous_features_ = std::move(features);
-    TrackResult result = tracker_.track(frame, mapper_idle());
+    TrackResult result =
+        tracker_.track(frame, mapper_idle(), [this](const Frame& tracked) { return mapper_.insert_keyframe(tracked); });
     result.corners_detected = frame.corners_detected;
     result.corners_masked = frame.corners_masked;
-    if (result.state == TrackingState::Ok) {
-      std::lock_guard lock(map_.mutex());
-      result.median_depth = map_.median_depth(frame.T_camera_world, frame.inlier_points());
-    }
     if (result.keyframe_deferred) {
       std::lock_guard lock(queue_mutex_);
       refinement_stop_.request_stop();
     }
-    std::optional<KeyFrameId> keyframe;
-    if (result.new_keyframe) {
-      keyframe = mapper_.insert_keyframe(frame);
-      std::lock_guard lock(map_.mutex());
-      tracker_.keyframe_inserted(*keyframe);
-    }
+    const std::optional<KeyFrameId> keyframe = result.keyframe;
     result.tracking_ms = detail::milliseconds_since(tracking_start);
     if (keyframe && config_.deterministic) {
       const auto mapping_start = std::chrono::steady_clock::now();

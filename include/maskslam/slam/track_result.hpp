@@ -4,6 +4,7 @@
 #include <string>
 
 #include "maskslam/geometry/se3.hpp"
+#include "maskslam/slam/ids.hpp"
 
 namespace maskslam {
 
@@ -42,6 +43,8 @@ struct TrackResult {
   int local_keyframes = 0;
   int local_points_in_view = 0;
   bool new_keyframe = false;
+  /// The keyframe the frame became, when new_keyframe.
+  std::optional<KeyFrameId> keyframe;
   /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was
   /// asked to give way, so that one of the next frames can (ORB-SLAM interrupts its local BA the same way).
   bool keyframe_deferred = false;

@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <vector>
@@ -29,12 +30,14 @@ class Tracker {
 
   Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend);
 
+  /// Makes a tracked frame a keyframe of the map and gives its id; called with the map locked.
+  using KeyframeInserter = std::function<KeyFrameId(const Frame& frame)>;
+
   /// Tracks one frame. `mapper_idle` says whether the local mapper could take a keyframe now. When the
-  /// result says new_keyframe, the caller hands `frame` (with its matches) to the mapper and then calls
-  /// keyframe_inserted with the id the mapper gave it (map locked by the caller); when it says
-  /// keyframe_deferred, the caller should make the mapper free soon.
-  TrackResult track(Frame& frame, bool mapper_idle);
-  void keyframe_inserted(KeyFrameId id);
+  /// frame is to become a keyframe (result.new_keyframe), `insert` makes it one under the same lock the
+  /// frame was tracked with, so that no loop correction lands between the frame's pose and its keyframe;
+  /// when the result says keyframe_deferred, the caller should make the mapper free soon.
+  TrackResult track(Frame& frame, bool mapper_idle, const KeyframeInserter& insert);
   /// Re-anchors frames stored relative to a keyframe that is about to be culled (map locked by the caller).
   void reanchor(const KeyFrame& culled, const Map& map);
   /// After loop closing moved and rescaled the keyframes (map locked by the caller): the last frame and the
@@ -62,6 +65,7 @@ class Tracker {
   static SE3d offset_now(const FrameRecord& record, const KeyFrame& reference);
 
   TrackResult initialize(Frame& frame);
+  void keyframe_inserted(KeyFrameId id);
   bool track_with_motion_model(Frame& frame);
   bool track_reference_keyframe(Frame& frame);
   bool relocalize(Frame& frame);
