@@ -46,6 +46,9 @@ struct Arguments {
   std::string backend;
   std::string out;
   std::string vocabulary;
+  std::string load_map;
+  std::string save_map;
+  bool localize = false;
   bool deterministic = false;
   bool loop_closing = true;
   bool quiet = false;
@@ -73,10 +76,12 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
-         "       [--max-frames N] [--strict] [--quiet] --out OUTDIR\n"
+         "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict] [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
          "--segmenter, --rejector and --backend then override its choices.\n"
          "An unreadable frame is skipped with a warning; --strict makes it an error.\n"
+         "--load-map starts from a map saved by --save-map and maps on from it; with --localize it only tracks\n"
+         "against that map (no keyframes added, the file unchanged). --save-map writes the final map.\n"
          "exit code: 0 done, 1 bad input (dataset, settings, model, output directory) or an error during the run\n"
          "           (the outputs then hold what was tracked before it), 2 bad arguments, 3 fewer than "
       << kMinTrackedPercent << " % of the frames tracked\n"
@@ -113,6 +118,9 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--backend") backend = value(i);
     else if (arg == "--out") a.out = value(i);
     else if (arg == "--vocabulary") a.vocabulary = value(i);
+    else if (arg == "--load-map") a.load_map = value(i);
+    else if (arg == "--save-map") a.save_map = value(i);
+    else if (arg == "--localize") a.localize = true;
     else if (arg == "--deterministic") a.deterministic = true;
     else if (arg == "--no-loop-closing") a.loop_closing = false;
     else if (arg == "--quiet") a.quiet = true;
@@ -125,6 +133,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   }
   if (a.dataset.empty()) throw UsageError("--dataset is required");
   if (a.out.empty()) throw UsageError("--out is required");
+  if (a.localize && a.load_map.empty()) throw UsageError("--localize needs --load-map FILE");
   const auto known = [](std::span<const std::string_view> names, std::string_view what) {
     return [names, what](const std::string& v) {
       if (std::find(names.begin(), names.end(), v) == names.end()) {
@@ -209,6 +218,10 @@ struct RunRecord {
   std::optional<std::string> error;
   int signal = 0;
   bool finished = false;
+  /// The keyframes and points of the map --load-map read, before the run.
+  std::size_t loaded_keyframes = 0;
+  std::size_t loaded_points = 0;
+  bool map_saved = false;
 };
 
 // The next frame the dataset can give. Without --strict an unreadable frame is skipped with a warning (the
@@ -360,6 +373,18 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
     json << "],\n"
          << "  \"initialization_frame\": ";
     if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
+    json << ",\n  \"loaded_map\": ";
+    if (!a.load_map.empty()) {
+      json << "{\"file\": " << app::json_string(a.load_map) << ", \"use\": \""
+           << (a.localize ? "localisation" : "continuation") << "\", \"keyframes\": " << record.loaded_keyframes
+           << ", \"points\": " << record.loaded_points << ", \"localised_frames\": " << tracked
+           << ", \"first_localised_frame\": ";
+      if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
+      json << "}";
+    } else {
+      json << "null";
+    }
+    json << ",\n  \"saved_map\": " << (record.map_saved ? app::json_string(a.save_map) : std::string("null"));
     json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
     const auto array = [&](const char* name, auto get) {
       json << "  \"" << name << "\": [";
@@ -404,6 +429,7 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
             << std::defaultfloat << std::setprecision(6);
   if (ate) std::cout << defaults.program << ": " << ate_summary << "\n";
   std::cout << defaults.program << ": outputs in " << outputs.directory().string() << "\n";
+  if (record.map_saved) std::cout << defaults.program << ": map saved to " << a.save_map << "\n";
   for (std::size_t i = printed_warnings; i < warnings.size(); ++i) {
     std::cerr << defaults.program << ": warning: " << warnings[i] << "\n";
   }
@@ -429,6 +455,11 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
   RuntimeSlam<B> slam(settings.camera, config, std::move(segmenter), std::move(rejector));
+  if (!a.load_map.empty()) {
+    slam.load_map(a.load_map, a.localize ? LoadedMapUse::Localisation : LoadedMapUse::Continuation);
+    record.loaded_keyframes = slam.map().keyframe_count();
+    record.loaded_points = slam.map().point_count();
+  }
 
   // Warned before the run, so that a user waiting on a long sequence sees a suspect calibration at once.
   const std::vector<std::string> warnings = intrinsics_warnings(settings.camera);
@@ -461,6 +492,15 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   } catch (const std::exception& e) {
     if (!record.error) record.error = e.what();
   }
+  // A map the mapper left half done (its error) is not saved; one stopped by a signal or an input error is.
+  if (!a.save_map.empty() && record.finished) {
+    try {
+      slam.save_map(a.save_map);
+      record.map_saved = true;
+    } catch (const std::exception& e) {
+      if (!record.error) record.error = e.what();
+    }
+  }
   const bool run_failed = write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, true);
   return exit_code(record, run_failed, defaults);
 }
@@ -489,6 +529,14 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
     AnyRejector rejector = make_rejector(arguments.rejector, {.dilation_radius = arguments.mask_dilation});
     // Checked before the first frame, and cleared of an earlier run's files.
     app::RunOutputs outputs(arguments.out);
+    // Checked before the first frame too: a map that cannot be written would be found out only at the end.
+    if (!arguments.save_map.empty()) {
+      const std::filesystem::path target(arguments.save_map);
+      const std::filesystem::path folder = target.has_parent_path() ? target.parent_path() : ".";
+      if (std::filesystem::is_directory(target) || !std::filesystem::is_directory(folder)) {
+        throw InputError("--save-map: no folder to write the map in, or a folder of that name", arguments.save_map);
+      }
+    }
     // A folder of images has no clock of its own: the settings file's Camera.fps spaces its timestamps.
     DatasetOptions dataset_options;
     if (arguments.dataset.starts_with("folder:")) dataset_options.fps = settings.fps;

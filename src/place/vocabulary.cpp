@@ -10,6 +10,7 @@
 
 #include "maskslam/error.hpp"
 #include "maskslam/features/orb_extractor.hpp"
+#include "maskslam/io/checksum.hpp"
 #include "maskslam/model_files.hpp"
 
 namespace maskslam {
@@ -343,6 +344,17 @@ Vocabulary Vocabulary::load(const std::string& path) {
   if (expected_child != count) throw InputError("vocabulary file corrupt: unreachable nodes", path);
   vocabulary.index_words();
   return vocabulary;
+}
+
+std::uint64_t Vocabulary::fingerprint() const {
+  std::uint64_t hash = fnv1a64({});
+  for (const Node& node : nodes_) {
+    hash = fnv1a64({reinterpret_cast<const char*>(node.centre.data()), sizeof(Bits)}, hash);
+    const std::uint32_t links[] = {node.first_child, node.child_count};
+    hash = fnv1a64({reinterpret_cast<const char*>(links), sizeof links}, hash);
+    hash = fnv1a64({reinterpret_cast<const char*>(&node.weight), sizeof node.weight}, hash);
+  }
+  return hash;
 }
 
 std::string default_vocabulary_path() { return default_model_path("orb_vocabulary.bin"); }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "maskslam/error.hpp"
+#include "maskslam/features/orb_extractor.hpp"
 
 namespace maskslam {
 namespace {
@@ -370,6 +371,103 @@ int Map::carry_along_correction(const std::map<KeyFrameId, SE3d>& before, KeyFra
     update_normal_and_depth(it->first);
   }
   return carried;
+}
+
+namespace {
+
+bool finite_pose(const SE3d& T) {
+  return T.quaternion().coeffs().allFinite() && T.translation().allFinite() &&
+         std::abs(T.quaternion().norm() - 1.0) < 1e-6;
+}
+
+}  // namespace
+
+void Map::restore(std::vector<KeyFrame> keyframes, std::vector<MapPoint> points, KeyFrameId next_keyframe,
+                  MapPointId next_point, const std::string& source) {
+  const auto fail = [&](const std::string& what) { throw InputError("map file inconsistent: " + what, source); };
+  if (!keyframes_.empty() || !points_.empty()) fail("restore() needs an empty map");
+  std::map<KeyFrameId, KeyFrame> restored_keyframes;
+  std::map<MapPointId, MapPoint> restored_points;
+  for (KeyFrame& keyframe : keyframes) {
+    const std::string name = "keyframe " + std::to_string(keyframe.id);
+    if (keyframe.id >= next_keyframe) fail(name + " is not below the next keyframe id");
+    const std::size_t n = keyframe.keypoints.size();
+    if (keyframe.map_points.size() != n || keyframe.undistorted.size() != n || keyframe.colours_bgr.size() != n ||
+        std::size_t(keyframe.descriptors.rows) != n) {
+      fail(name + ": keypoints, undistorted, descriptors, colours and map points differ in length");
+    }
+    if (n > 0 && (keyframe.descriptors.type() != CV_8U || keyframe.descriptors.cols != kOrbDescriptorBytes)) {
+      fail(name + ": descriptors are not N x 32 bytes");
+    }
+    if (!finite_pose(keyframe.T_camera_world) || !std::isfinite(keyframe.timestamp) ||
+        !(keyframe.geometry_scale > 0) || !std::isfinite(keyframe.geometry_scale)) {
+      fail(name + ": pose, timestamp or scale not finite");
+    }
+    for (const cv::KeyPoint& kp : keyframe.keypoints) {
+      if (kp.octave < 0 || kp.octave >= n_levels_ || !std::isfinite(kp.pt.x) || !std::isfinite(kp.pt.y)) {
+        fail(name + ": a keypoint has octave " + std::to_string(kp.octave) + " or a position that is not finite");
+      }
+    }
+    for (const Eigen::Vector2d& u : keyframe.undistorted) {
+      if (!u.allFinite()) fail(name + ": an undistorted keypoint is not finite");
+    }
+    const KeyFrameId id = keyframe.id;
+    if (!restored_keyframes.emplace(id, std::move(keyframe)).second) fail(name + " appears twice");
+  }
+  for (MapPoint& point : points) {
+    const std::string name = "point " + std::to_string(point.id);
+    if (point.id >= next_point) fail(name + " is not below the next point id");
+    if (!point.position_world.allFinite() || !point.normal.allFinite() || !std::isfinite(point.min_distance) ||
+        !std::isfinite(point.max_distance)) {
+      fail(name + ": position, normal or distances not finite");
+    }
+    if (point.descriptor.type() != CV_8U || point.descriptor.rows != 1 || point.descriptor.cols != kOrbDescriptorBytes) {
+      fail(name + ": descriptor is not 32 bytes");
+    }
+    if (point.observations.empty()) fail(name + " has no observation");
+    for (const auto& [keyframe_id, keypoint] : point.observations) {
+      const auto kf = restored_keyframes.find(keyframe_id);
+      if (kf == restored_keyframes.end()) fail(name + " is observed by a keyframe that does not exist");
+      if (keypoint < 0 || std::size_t(keypoint) >= kf->second.map_points.size() ||
+          kf->second.map_points[std::size_t(keypoint)] != point.id) {
+        fail(name + ": keyframe " + std::to_string(keyframe_id) + " does not observe it back");
+      }
+    }
+    const MapPointId id = point.id;
+    if (!restored_points.emplace(id, std::move(point)).second) fail(name + " appears twice");
+  }
+  for (const auto& [id, keyframe] : restored_keyframes) {
+    const std::string name = "keyframe " + std::to_string(id);
+    for (std::size_t i = 0; i < keyframe.map_points.size(); ++i) {
+      const MapPointId point = keyframe.map_points[i];
+      if (point == kNoMapPoint) continue;
+      const auto p = restored_points.find(point);
+      if (p == restored_points.end()) fail(name + " observes point " + std::to_string(point) + ", which does not exist");
+      const auto back = p->second.observations.find(id);
+      if (back == p->second.observations.end() || std::size_t(back->second) != i) {
+        fail(name + ": point " + std::to_string(point) + " does not list the observation");
+      }
+    }
+    for (const auto& [other, shared] : keyframe.covisibility) {
+      if (other == id || !restored_keyframes.count(other) || shared <= 0) {
+        fail(name + ": covisibility with keyframe " + std::to_string(other));
+      }
+    }
+    if (keyframe.has_parent && (keyframe.parent == id || !restored_keyframes.count(keyframe.parent))) {
+      fail(name + ": its parent " + std::to_string(keyframe.parent) + " does not exist");
+    }
+  }
+
+  KeyframeDatabase database;
+  for (auto& [id, keyframe] : restored_keyframes) {
+    keyframe.bow = vocabulary_ != nullptr ? vocabulary_->transform(keyframe.descriptors) : BowVector{};
+    if (vocabulary_ != nullptr) database.add(id, keyframe.bow);
+  }
+  keyframes_ = std::move(restored_keyframes);
+  points_ = std::move(restored_points);
+  database_ = std::move(database);
+  next_keyframe_id_ = next_keyframe;
+  next_point_id_ = next_point;
 }
 
 void Map::clear() {

@@ -42,6 +42,13 @@ void Tracker::reset() {
   records_.clear();
 }
 
+void Tracker::start_in_loaded_map(bool fixed) {
+  reset();
+  state_ = TrackingState::Lost;
+  loaded_map_ = true;
+  map_fixed_ = fixed;
+}
+
 TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserter& insert) {
   TrackResult result;
   result.keypoints_extracted = frame.extracted;
@@ -85,7 +92,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
     result.state = TrackingState::Lost;
     velocity_.reset();
     ++frames_lost_;
-    if (map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
+    if (!loaded_map_ && map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
       // Reset under the map lock: a loop correction on the mapper's thread reads last_frame_ and velocity_.
       map_.clear();
       reset();
@@ -95,6 +102,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
   }
 
   if (relocalized) last_relocalization_frame_ = frame.index;
+  if (!initialization_frame_) initialization_frame_ = frame.index;
   state_ = TrackingState::Ok;
   frames_lost_ = 0;
   frame.has_pose = true;
@@ -109,7 +117,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
   result.T_world_camera = frame.T_camera_world.inverse();
   result.tracked_points = frame.matched_inliers();
   result.median_depth = map_.median_depth(frame.T_camera_world, frame.inlier_points());
-  const KeyframeNeed need = need_keyframe(frame, mapper_idle);
+  const KeyframeNeed need = map_fixed_ ? KeyframeNeed::None : need_keyframe(frame, mapper_idle);
   result.new_keyframe = need == KeyframeNeed::Now;
   result.keyframe_deferred = need == KeyframeNeed::WhenMapperFree;
   most_tracked_since_keyframe_ = std::max(most_tracked_since_keyframe_, result.tracked_points);

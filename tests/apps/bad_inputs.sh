@@ -58,6 +58,12 @@ case_ no_dataset_folder 1 "no such dataset folder" none -- "$slam" --dataset tum
 case_ levels 1 "ORBextractor.nLevels must be in 1..32" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
 case_ features 1 "ORBextractor.nFeatures must be in 1..100000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"
 case_ all_unreadable 1 "the dataset has no frames it can read" none -- "$slam" --dataset "tum:$work/unreadable" --max-frames 5
+# Map files: --localize alone, a file that is no map, and a --save-map with nowhere to go (before the run).
+printf 'not a map, just a file of some length that passes the header size' > "$work/text.map"
+case_ localize_alone 2 "--localize needs --load-map FILE" none -- "$slam" --dataset "tum:$work/data" --localize
+case_ not_a_map 1 "not a maskslam map file (bad magic)" none -- "$slam" --dataset "tum:$work/data" --load-map "$work/text.map"
+case_ no_map_file 1 "cannot open the map file" none -- "$slam" --dataset "tum:$work/data" --load-map "$work/none.map"
+case_ save_map_nowhere 1 "--save-map: no folder to write the map in" none -- "$slam" --dataset "tum:$work/data" --save-map /nonexistent/x.map
 # The other programs keep the same codes.
 synth="$bin/maskslam-synth"
 case_ synth_unknown 2 "unknown option --colour" none -- "$synth" --world endoscope --frames 3 --seed 1 --colour red

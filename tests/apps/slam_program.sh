@@ -147,4 +147,22 @@ rows=$(awk 'NR == FNR { t[n++] = $1; next }
             FNR > 1 && $1 + 0 == t[FNR - 2] + 0 { same++ }
             END { print same + 0 }' "$still/rgb.txt" FS=, "$work/run_still/frames.csv")
 [ "$rows" -eq 20 ] || fail "only $rows of 20 frames.csv timestamps read back as rgb.txt's (1403715273.262142 ...)"
-echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete"
+# The map saved by one run, localised in by the next: every frame tracked against it, nothing added, the
+# file unchanged; and the report says so.
+"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
+  --save-map "$work/world.map" --out "$work/run_map" > "$work/map_stdout"
+grep -q "map saved to $work/world.map" "$work/map_stdout" || fail "the map was not said to be saved"
+[ ! -e "$work/world.map.partial" ] || fail "a world.map.partial was left"
+before=$(cksum < "$work/world.map")
+"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
+  --load-map "$work/world.map" --localize --out "$work/run_localised" > /dev/null
+[ "$(cksum < "$work/world.map")" = "$before" ] || fail "localisation changed the map file"
+python3 - "$work/run_map/report.json" "$work/run_localised/report.json" <<'PY' || fail "report.json of the localised run"
+import json, sys
+made, localised = (json.load(open(p)) for p in sys.argv[1:])
+m = localised["loaded_map"]
+assert made["saved_map"] and localised["saved_map"] is None, (made["saved_map"], localised["saved_map"])
+assert m["use"] == "localisation" and m["keyframes"] == made["keyframes"] == localised["keyframes"], (m, made["keyframes"])
+assert m["first_localised_frame"] == 0 and m["localised_frames"] == localised["frames"] == 60, m
+PY
+echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete, a saved map localised in"

@@ -63,6 +63,14 @@ class SE3 {
   SE3(const Matrix3& R, const Vector3& t) : q_(Quaternion(R).normalized()), t_(t) {}
 
   static SE3 identity() { return SE3(); }
+  /// Takes a quaternion that is of unit norm already (a stored pose read back) bit for bit, where the
+  /// constructor's normalisation could change its last digits.
+  static SE3 from_unit_quaternion(const Quaternion& q, const Vector3& t) {
+    SE3 pose;
+    pose.q_ = q;
+    pose.t_ = t;
+    return pose;
+  }
   /// From a homogeneous 4x4 (or 3x4 top block) whose rotation part is orthonormal.
   template <class Derived>
   static SE3 from_matrix(const Eigen::MatrixBase<Derived>& m) {

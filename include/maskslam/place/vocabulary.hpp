@@ -55,6 +55,10 @@ class Vocabulary {
   /// The word a single 32-byte descriptor falls into.
   WordId word_of(const std::uint8_t* descriptor) const;
 
+  /// Identifies the tree and its weights: a map file records the fingerprint of the vocabulary its
+  /// keyframes were indexed with, and refuses to load with another.
+  std::uint64_t fingerprint() const;
+
   std::size_t word_count() const { return word_nodes_.size(); }
   std::size_t node_count() const { return nodes_.size(); }
   double word_weight(WordId word) const { return nodes_[word_nodes_[word]].weight; }

@@ -74,6 +74,10 @@ class LoopCloser {
   /// Whether process() can close loops: enabled, and the backend solves pose graphs.
   bool active() const { return options_.enabled && backend_.optimizes_pose_graph(); }
   const std::vector<LoopClosure>& closures() const { return closures_; }
+  /// The (current, loop) keyframes of every loop closed, those of a loaded map included.
+  const std::vector<std::pair<KeyFrameId, KeyFrameId>>& loop_edges() const { return loop_edges_; }
+  /// A loaded map's loop edges, kept in the essential graph of the loops closed from now on.
+  void restore_loop_edges(std::vector<std::pair<KeyFrameId, KeyFrameId>> edges) { loop_edges_ = std::move(edges); }
 
  private:
   struct Group {

@@ -94,6 +94,17 @@ class Map {
   const Vocabulary* vocabulary() const { return vocabulary_; }
   const KeyframeDatabase& database() const { return database_; }
 
+  /// The ids the next keyframe and point will get (ids are never reused, not even after clear()).
+  KeyFrameId next_keyframe_id() const { return next_keyframe_id_; }
+  MapPointId next_point_id() const { return next_point_id_; }
+  /// Fills an empty map with keyframes and points read back from a map file, with their ids; later ids
+  /// continue from next_keyframe and next_point. Bags of words are recomputed with the map's vocabulary.
+  /// Everything is checked first (ids, array lengths, descriptors, octaves, finite poses and positions,
+  /// both directions of every observation, covisibility and parent links); InputError naming `source` and
+  /// the first inconsistency leaves the map as it was.
+  void restore(std::vector<KeyFrame> keyframes, std::vector<MapPoint> points, KeyFrameId next_keyframe,
+               MapPointId next_point, const std::string& source);
+
   double scale_factor() const { return scale_factor_; }
   int n_levels() const { return n_levels_; }
   std::mutex& mutex() const { return mutex_; }

@@ -46,6 +46,7 @@
 #include "maskslam/slam/local_mapper.hpp"
 #include "maskslam/slam/loop_closer.hpp"
 #include "maskslam/slam/map.hpp"
+#include "maskslam/slam/map_file.hpp"
 #include "maskslam/slam/system_config.hpp"
 #include "maskslam/slam/track_result.hpp"
 #include "maskslam/slam/tracker.hpp"
@@ -207,7 +208,27 @@ class System {
     finished_ = true;
     rethrow_worker_error();
     loop_closer_.finish();
-    if (config_.global_ba_at_finish && first) mapper_.optimize_global();
+    if (config_.global_ba_at_finish && first && !tracker_.map_fixed()) mapper_.optimize_global();
+  }
+
+  /// Starts from a map written by save_map(), before the first frame. Localisation tracks against the
+  /// fixed map: every frame relocalises until one is found, no keyframe or point is added, and finish()
+  /// runs no global adjustment. Continuation relocalises the same way, then maps on (loop closing can tie
+  /// the new keyframes to the old). InputError naming the file for a missing, corrupt or incompatible map
+  /// (another camera, scale pyramid or vocabulary), or when frames were tracked already; nothing changes then.
+  void load_map(const std::string& path, LoadedMapUse use) {
+    if (frame_index_ != 0 || finished_) throw InputError("System::load_map: a map is loaded before the first frame", path);
+    std::lock_guard lock(map_.mutex());
+    if (map_.keyframe_count() != 0) throw InputError("System::load_map: the map is not empty", path);
+    MapFileExtras extras = maskslam::load_map(path, map_, &camera_);
+    loop_closer_.restore_loop_edges(std::move(extras.loop_edges));
+    tracker_.start_in_loaded_map(use == LoadedMapUse::Localisation);
+  }
+  /// Writes the map, atomically, for load_map(); call after finish() for the final map. InputError when
+  /// the file cannot be written.
+  void save_map(const std::string& path) const {
+    std::lock_guard lock(map_.mutex());
+    maskslam::save_map(path, map_, {camera_, loop_closer_.loop_edges()});
   }
 
   /// The map. While the mapper thread runs, hold map().mutex() when reading it.

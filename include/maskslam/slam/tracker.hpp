@@ -45,10 +45,16 @@ class Tracker {
   /// the map now is. Stored frames take their reference keyframes' scale whenever they are read.
   void follow_map(const Map& map);
 
+  /// The map was filled from a file before the first frame: the tracker starts Lost, relocalises, and
+  /// never resets that map. With `fixed` (localisation) no frame becomes a keyframe either.
+  void start_in_loaded_map(bool fixed);
+  bool map_fixed() const { return map_fixed_; }
+
   TrackingState state() const { return state_; }
   /// Every tracked frame, T_world_camera, in timestamp order.
   Trajectory trajectory() const;
-  /// Set once initialisation succeeded: the index of the frame that completed it.
+  /// Set once initialisation succeeded: the index of the frame that completed it; in a loaded map, the
+  /// first frame relocalised in it.
   std::optional<std::uint64_t> initialization_frame() const { return initialization_frame_; }
   /// Forgets the map-relative state after the map was cleared; initialisation starts again.
   void reset();
@@ -96,6 +102,8 @@ class Tracker {
   std::uint64_t last_relocalization_frame_ = 0;
   std::optional<std::uint64_t> initialization_frame_;
   int frames_lost_ = 0;
+  bool loaded_map_ = false;
+  bool map_fixed_ = false;
 
   mutable std::mutex records_mutex_;
   std::vector<FrameRecord> records_;
