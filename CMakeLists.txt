@@ -56,7 +56,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(maskslam_warnings INTERFACE -Wno-error=maybe-uninitialized)
 endif()
 
+# Three libraries, so that an embedder links the SLAM core alone: maskslam::maskslam (core: geometry,
+# features, segmenters, rejectors, backends, the System, datasets, evaluation), maskslam::sim (the rendered
+# worlds, for tests and demos) and maskslam::app (the programs' runner and policy registry).
 file(GLOB_RECURSE MASKSLAM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+set(MASKSLAM_SIM_SOURCES ${MASKSLAM_SOURCES})
+set(MASKSLAM_APP_SOURCES ${MASKSLAM_SOURCES})
+list(FILTER MASKSLAM_SOURCES EXCLUDE REGEX "/src/(sim|app)/")
+list(FILTER MASKSLAM_SIM_SOURCES INCLUDE REGEX "/src/sim/")
+list(FILTER MASKSLAM_APP_SOURCES INCLUDE REGEX "/src/app/")
+
 add_library(maskslam ${MASKSLAM_SOURCES})
 add_library(maskslam::maskslam ALIAS maskslam)
 target_compile_features(maskslam PUBLIC cxx_std_20)
@@ -68,7 +77,17 @@ target_link_libraries(maskslam
   PRIVATE Ceres::ceres $<BUILD_INTERFACE:maskslam_warnings>)
 set_target_properties(maskslam PROPERTIES EXPORT_NAME maskslam POSITION_INDEPENDENT_CODE ON)
 
-install(TARGETS maskslam EXPORT maskslamTargets
+add_library(maskslam_sim ${MASKSLAM_SIM_SOURCES})
+add_library(maskslam::sim ALIAS maskslam_sim)
+target_link_libraries(maskslam_sim PUBLIC maskslam PRIVATE $<BUILD_INTERFACE:maskslam_warnings>)
+set_target_properties(maskslam_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+
+add_library(maskslam_app ${MASKSLAM_APP_SOURCES})
+add_library(maskslam::app ALIAS maskslam_app)
+target_link_libraries(maskslam_app PUBLIC maskslam PRIVATE Ceres::ceres $<BUILD_INTERFACE:maskslam_warnings>)
+set_target_properties(maskslam_app PROPERTIES EXPORT_NAME app POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS maskslam maskslam_sim maskslam_app EXPORT maskslamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -90,7 +109,7 @@ function(maskslam_add_programs dir rename)
       string(REPLACE "_" "-" name ${stem})
     endif()
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam_warnings)
+    target_link_libraries(${name} PRIVATE maskslam::app maskslam::sim maskslam_warnings)
     install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endforeach()
 endfunction()
@@ -106,7 +125,7 @@ if(MASKSLAM_BUILD_BENCH)
   foreach(source IN LISTS bench_sources)
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam_warnings benchmark::benchmark_main)
+    target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam::sim maskslam_warnings benchmark::benchmark_main)
   endforeach()
 endif()
 

@@ -30,7 +30,10 @@ namespace {
 
 constexpr const char* kUsage = R"(usage:
   maskslam-eval ate GT EST [--align sim3|se3] [--format tum|kitti] [--max-diff S]
+                    [--reference-gt GT0 --reference-est EST0]
       prints rmse= mean= median= max= (metres, after alignment) scale= n=
+      with a reference pair, EST is aligned by the fit of EST0 onto GT0 instead of its own (a run localised
+      in the map that EST0's run made)
   maskslam-eval rpe GT EST [--delta N] [--unit frames|m] [--align sim3|se3] [--format tum|kitti] [--max-diff S]
       prints trans_rmse= trans_mean= trans_median= trans_max= (metres)
              rot_rmse= rot_mean= rot_median= rot_max= (degrees) scale= n=
@@ -116,11 +119,22 @@ void print_values(const std::vector<std::pair<std::string, double>>& values) {
 }
 
 int run_ate(int argc, char** argv) {
-  const Arguments arguments = parse(argc, argv, 2, {"align", "format", "max-diff"});
+  const Arguments arguments = parse(argc, argv, 2, {"align", "format", "max-diff", "reference-gt", "reference-est"});
   const std::string format = arguments.option("format", {"tum", "kitti"}, "tum");
   maskslam::AteOptions options;
   options.alignment = alignment_of(arguments);
   options.max_time_difference = arguments.number("max-diff", maskslam::kDefaultMaxTimeDifference);
+  const auto reference_gt = arguments.options.find("reference-gt");
+  const auto reference_est = arguments.options.find("reference-est");
+  if ((reference_gt == arguments.options.end()) != (reference_est == arguments.options.end())) {
+    throw maskslam::UsageError("--reference-gt and --reference-est go together");
+  }
+  if (reference_gt != arguments.options.end()) {
+    maskslam::AteOptions reference = options;
+    options.fixed_alignment = maskslam::compute_ate(read_trajectory(reference_gt->second, format),
+                                                    read_trajectory(reference_est->second, format), reference)
+                                  .T_gt_est;
+  }
   const auto ate = maskslam::compute_ate(read_trajectory(arguments.positional[0], format),
                                          read_trajectory(arguments.positional[1], format), options);
   print_values({{"rmse", ate.error.rmse},

@@ -9,6 +9,8 @@
 #include <iostream>
 #include <maskslam/io/command_line.hpp>
 #include <maskslam/maskslam.hpp>
+#include <maskslam/sim/synthetic_sequence.hpp>
+#include <maskslam/sim/world.hpp>
 #include <maskslam/testing/segmenter_conformance.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>

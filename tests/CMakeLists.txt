@@ -25,7 +25,8 @@ foreach(dir IN LISTS test_dirs)
     continue()
   endif()
   add_executable(test_${area} ${sources})
-  target_link_libraries(test_${area} PRIVATE maskslam::maskslam maskslam_warnings maskslam_catch_main)
+  target_link_libraries(test_${area} PRIVATE maskslam::maskslam maskslam::sim maskslam::app maskslam_warnings
+    maskslam_catch_main)
   target_compile_definitions(test_${area} PRIVATE
     MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

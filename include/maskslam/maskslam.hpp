@@ -1,8 +1,9 @@
 #pragma once
 
-/// Umbrella header: everything a program needs from maskslam.
+/// Umbrella header of the SLAM core (CMake target maskslam::maskslam): everything a program that embeds the
+/// System needs. The rendered worlds (maskslam/sim/, target maskslam::sim) and the programs' runner and
+/// policy registry (maskslam/app/, target maskslam::app) are libraries apart, included by name.
 
-#include "maskslam/app/slam_app.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/concepts/backend.hpp"
@@ -48,7 +49,6 @@
 #include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 #include "maskslam/segment/union.hpp"
-#include "maskslam/sim/synthetic_sequence.hpp"
-#include "maskslam/sim/world.hpp"
+#include "maskslam/slam/map_file.hpp"
 #include "maskslam/slam/system.hpp"
 #include "maskslam/trajectory.hpp"

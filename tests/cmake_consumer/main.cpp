@@ -1,6 +1,8 @@
 // A user's program against the installed package: a short synthetic run through a shipped preset.
 #include <iostream>
 #include <maskslam/maskslam.hpp>
+#include <maskslam/sim/synthetic_sequence.hpp>
+#include <maskslam/sim/world.hpp>
 
 int main() {
   maskslam::WorldOptions options;

@@ -9,6 +9,7 @@
 
 using maskslam::AlignmentModel;
 using maskslam::SE3d;
+using maskslam::Sim3d;
 using maskslam::Trajectory;
 
 namespace {
@@ -106,6 +107,33 @@ TEST_CASE("ATE of a similarity-transformed trajectory is zero after Sim3 alignme
   shifted.max_time_difference = 0.004;
   shifted.time_offset = -0.005;
   CHECK(maskslam::compute_ate(ground_truth, estimate, shifted).n == 30);
+}
+
+TEST_CASE("ATE under a fixed alignment keeps an offset that the estimate's own fit would hide", "[eval][ate]") {
+  // A map's run fixes the map-to-world similarity; a later run localised in that map is judged by it. An
+  // estimate displaced as a whole by 0.3 m looks perfect under its own fit and is 0.3 m off under the map's.
+  const Trajectory mapped_truth = helix(60);
+  const SE3d T_map_world = pose_at({3.0, -4.0, 1.0}, 0.8);
+  const Trajectory mapped = transformed(mapped_truth, 0.25, T_map_world, 0.0);
+  const Sim3d T_world_map = maskslam::compute_ate(mapped_truth, mapped).T_gt_est;
+
+  Trajectory later_truth;
+  for (const auto& pose : helix(40)) later_truth.push_back({pose.timestamp + 100.0, pose.T_world_camera});
+  Trajectory displaced;
+  for (const auto& pose : later_truth) {
+    SE3d moved = pose.T_world_camera;
+    moved.translation() += Eigen::Vector3d(0.3, 0.0, 0.0);
+    displaced.push_back({pose.timestamp, moved});
+  }
+  const Trajectory later = transformed(displaced, 0.25, T_map_world, 0.0);
+
+  CHECK(maskslam::compute_ate(later_truth, later).error.max < 1e-9);
+  maskslam::AteOptions fixed;
+  fixed.fixed_alignment = T_world_map;
+  const auto judged = maskslam::compute_ate(later_truth, later, fixed);
+  CHECK(judged.error.rmse == Approx(0.3).epsilon(1e-9));
+  CHECK(judged.error.max == Approx(0.3).epsilon(1e-9));
+  CHECK(judged.scale == Approx(4.0).epsilon(1e-10));
 }
 
 TEST_CASE("RPE of hand-made perturbations", "[eval][rpe]") {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct AteOptions {
   AlignmentModel alignment = AlignmentModel::kSim3;
   double max_time_difference = kDefaultMaxTimeDifference;  ///< seconds
   double time_offset = 0.0;                                ///< seconds, added to the estimate's timestamps
+  /// Maps the estimate into the ground-truth frame instead of its own fit (`alignment` is then unused): the
+  /// error of a run localised in a saved map, judged by the alignment of the run that made the map.
+  std::optional<Sim3d> fixed_alignment = std::nullopt;
 };
 
 /// ATE of an estimate against ground truth.
@@ -33,11 +37,12 @@ struct AteResult {
   Sim3d T_gt_est;         ///< maps estimated positions into the ground-truth frame
 };
 
-/// ATE of already-paired camera centres (column i of each matrix is the same instant).
+/// ATE of already-paired camera centres (column i of each matrix is the same instant) under a given
+/// alignment T_gt_est.
 inline AteResult compute_ate(const Eigen::Matrix3Xd& ground_truth_positions,
-                             const Eigen::Matrix3Xd& estimated_positions, AlignmentModel alignment) {
+                             const Eigen::Matrix3Xd& estimated_positions, const Sim3d& T_gt_est) {
   AteResult result;
-  result.T_gt_est = umeyama_alignment(estimated_positions, ground_truth_positions, alignment);
+  result.T_gt_est = T_gt_est;
   result.scale = result.T_gt_est.scale();
   std::vector<double> errors(static_cast<std::size_t>(estimated_positions.cols()));
   for (Eigen::Index i = 0; i < estimated_positions.cols(); ++i) {
@@ -47,6 +52,13 @@ inline AteResult compute_ate(const Eigen::Matrix3Xd& ground_truth_positions,
   result.error = summarize_errors(std::move(errors), "ATE");
   result.n = result.error.n;
   return result;
+}
+
+/// ATE of already-paired camera centres after their own Umeyama alignment.
+inline AteResult compute_ate(const Eigen::Matrix3Xd& ground_truth_positions,
+                             const Eigen::Matrix3Xd& estimated_positions, AlignmentModel alignment) {
+  return compute_ate(ground_truth_positions, estimated_positions,
+                     umeyama_alignment(estimated_positions, ground_truth_positions, alignment));
 }
 
 /// ATE of a trajectory against ground truth, poses paired by timestamp. Throws InputError when fewer
@@ -62,6 +74,7 @@ inline AteResult compute_ate(const Trajectory& ground_truth, const Trajectory& e
     ground_truth_positions.col(i) = poses.ground_truth[static_cast<std::size_t>(i)].translation();
     estimated_positions.col(i) = poses.estimate[static_cast<std::size_t>(i)].translation();
   }
+  if (options.fixed_alignment) return compute_ate(ground_truth_positions, estimated_positions, *options.fixed_alignment);
   return compute_ate(ground_truth_positions, estimated_positions, options.alignment);
 }
 
