@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <regex>
 #include <system_error>
 
 #include "maskslam/error.hpp"
@@ -91,6 +92,13 @@ RunOutputs::RunOutputs(fs::path directory) : directory_(std::move(directory)) {
   for (const std::string& name : file_names()) {
     fs::remove(directory_ / name, error);
     fs::remove(temporary_path(directory_, name), error);
+  }
+  // The per-map trajectories of a run that set maps aside (trajectory_map0.txt, keyframes_map1.txt, ...).
+  static const std::regex per_map(R"((trajectory|keyframes)_map[0-9]+\.txt)");
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory_, error)) {
+    if (entry.is_regular_file(error) && std::regex_match(entry.path().filename().string(), per_map)) {
+      fs::remove(entry.path(), error);
+    }
   }
   frame_log_ = open_stream(directory_ / "frames.csv");
   frame_log_ << kFrameLogHeader << std::setprecision(9);

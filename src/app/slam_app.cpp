@@ -28,6 +28,7 @@
 #include "maskslam/io/command_line.hpp"
 #include "maskslam/io/dataset.hpp"
 #include "maskslam/io/settings_yaml.hpp"
+#include "maskslam/io/text_records.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
@@ -250,11 +251,34 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
                    std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
   const std::vector<app::FrameStats>& stats = record.stats;
   const Trajectory& ground_truth = record.ground_truth;
-  const Trajectory trajectory = slam.trajectory();
-  const Trajectory keyframes = slam.keyframe_trajectory();
+  // Every map of the run, the set-aside ones first and the current one last; trajectory.txt is the one that
+  // tracked the most frames (the latest of equals), and each has files of its own when there are several.
+  std::vector<SetAsideMap> maps = slam.set_aside_maps();
+  {
+    SetAsideMap current;
+    current.trajectory = slam.trajectory();
+    current.keyframe_trajectory = slam.keyframe_trajectory();
+    std::lock_guard lock(slam.map().mutex());
+    current.keyframes = slam.map().keyframe_count();
+    current.points = slam.map().point_count();
+    maps.push_back(std::move(current));
+  }
+  std::size_t main_map = 0;
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    if (maps[k].trajectory.size() >= maps[main_map].trajectory.size()) main_map = k;
+  }
+  const Trajectory& trajectory = maps[main_map].trajectory;
   outputs.flush();
   outputs.commit_file("trajectory.txt", [&](const std::string& path) { write_tum_trajectory(path, trajectory); });
-  outputs.commit_file("keyframes.txt", [&](const std::string& path) { write_tum_trajectory(path, keyframes); });
+  outputs.commit_file("keyframes.txt",
+                      [&](const std::string& path) { write_tum_trajectory(path, maps[main_map].keyframe_trajectory); });
+  for (std::size_t k = 0; maps.size() > 1 && k < maps.size(); ++k) {
+    const std::string id = std::to_string(k);
+    outputs.commit_file("trajectory_map" + id + ".txt",
+                        [&](const std::string& path) { write_tum_trajectory(path, maps[k].trajectory); });
+    outputs.commit_file("keyframes_map" + id + ".txt",
+                        [&](const std::string& path) { write_tum_trajectory(path, maps[k].keyframe_trajectory); });
+  }
   // Written early on a signal, the mapper thread still runs: the map is read under its lock.
   std::size_t keyframe_count = 0;
   std::size_t point_count = 0;
@@ -320,6 +344,11 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
          << jumps.worst_index << "): tracking may be diverging (moving things taken for the static world?)";
     warnings.push_back(text.str());
   }
+  if (maps.size() > 1) {
+    warnings.push_back("relocalisation failed for good " + std::to_string(maps.size() - 1) + " time(s): " +
+                       std::to_string(maps.size()) + " maps; trajectory.txt holds map " + std::to_string(main_map) +
+                       " (" + std::to_string(trajectory.size()) + " frames), trajectory_mapK.txt each map, map.ply the last");
+  }
   if (!record.skipped.empty()) {
     warnings.push_back(std::to_string(record.skipped.size()) + " of " + std::to_string(record.frames_read) +
                        " input frames could not be read and were skipped (report.json's skipped_frames)");
@@ -364,6 +393,19 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
          << "  \"keyframes\": " << keyframe_count << ",\n"
          << "  \"keyframes_deferred\": " << deferred << ",\n"
          << "  \"map_points\": " << point_count << ",\n"
+         << "  \"maps\": [";
+    for (std::size_t k = 0; k < maps.size(); ++k) {
+      const Trajectory& t = maps[k].trajectory;
+      json << (k ? ", " : "") << "{\"map\": " << k << ", \"tracked_frames\": " << t.size()
+           << ", \"keyframes\": " << maps[k].keyframes << ", \"points\": " << maps[k].points;
+      if (!t.empty()) {
+        json << ", \"first_timestamp\": " << detail::exact_decimal(t.front().timestamp)
+             << ", \"last_timestamp\": " << detail::exact_decimal(t.back().timestamp);
+      }
+      json << "}";
+    }
+    json << "],\n"
+         << "  \"main_map\": " << main_map << ",\n"
          << "  \"loops_closed\": [";
     for (std::size_t i = 0; i < loops.size(); ++i) {
       json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop

@@ -160,6 +160,8 @@ CameraSettings parse(const SettingsReader& reader) {
   read_checked(reader, "Tracker.minLocalMapInliers", tracker.min_local_map_inliers, at_least(4), "at least 4");
   read_checked(reader, "Tracker.resetWhenLostBelowKeyframes", tracker.reset_when_lost_below_keyframes, at_least(0),
                "at least 0");
+  read_checked(reader, "Tracker.newMapAfterLostSeconds", tracker.new_map_after_lost_seconds, at_least(0),
+               "at least 0");
   return settings;
 }
 
@@ -232,6 +234,7 @@ std::string settings_to_string(const CameraSettings& settings) {
   stated_real("localMapRadius", t.local_map_radius);
   stated("minLocalMapInliers", t.min_local_map_inliers);
   stated("resetWhenLostBelowKeyframes", t.reset_when_lost_below_keyframes);
+  stated_real("newMapAfterLostSeconds", t.new_map_after_lost_seconds);
   return out.str();
 }
 
@@ -257,6 +260,7 @@ SystemConfig apply_settings(const CameraSettings& settings, SystemConfig config)
   tracker.min_local_map_inliers = from.min_local_map_inliers.value_or(tracker.min_local_map_inliers);
   tracker.reset_when_lost_below_keyframes =
       from.reset_when_lost_below_keyframes.value_or(tracker.reset_when_lost_below_keyframes);
+  tracker.new_map_after_lost_seconds = from.new_map_after_lost_seconds.value_or(tracker.new_map_after_lost_seconds);
   return config;
 }
 

@@ -75,6 +75,8 @@ struct LoopCloser::GlobalBundle {
   /// The first keyframe and point ids the problem does not hold: what has them was made while it solved.
   KeyFrameId first_new_keyframe = 0;
   MapPointId first_new_point = 0;
+  /// The map's generation the problem was built from.
+  std::uint64_t generation = 0;
 };
 
 LoopCloser::LoopCloser(Map& map, const PinholeCamera& camera, const LoopClosingOptions& options, BackendRef backend,
@@ -394,6 +396,7 @@ void LoopCloser::start_global_ba() {
     global->closure = closures_.size() - 1;
     global->first_new_keyframe = map_.keyframes().rbegin()->first + 1;
     global->first_new_point = map_.points().empty() ? 0 : map_.points().rbegin()->first + 1;
+    global->generation = map_.generation();
   }
   if (!background_global_ba_) {
     global->summary = backend_.optimize_global(global->bundle.problem);
@@ -423,6 +426,8 @@ void LoopCloser::merge_global_ba(bool wait) {
 }
 
 void LoopCloser::merge(const GlobalBundle& global) {
+  // The map was cleared (set aside, or a young map reset) while the problem solved: its keyframes are gone.
+  if (global.generation != map_.generation()) return;
   std::map<KeyFrameId, SE3d> before;
   for (const auto& [id, keyframe] : map_.keyframes()) before.emplace(id, keyframe.T_camera_world);
   const std::map<KeyFrameId, double> depths_before = map_.median_depths();

@@ -475,6 +475,7 @@ void Map::clear() {
   keyframes_.clear();
   points_.clear();
   database_.clear();
+  ++generation_;
 }
 
 }  // namespace maskslam

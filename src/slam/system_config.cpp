@@ -51,6 +51,8 @@ void SystemConfig::validate() const {
   require(t.scarce_keyframe_tracked >= 0, "tracker.scarce_keyframe_tracked", t.scarce_keyframe_tracked, ">= 0");
   require(t.reset_when_lost_below_keyframes >= 0, "tracker.reset_when_lost_below_keyframes",
           t.reset_when_lost_below_keyframes, ">= 0");
+  require(t.new_map_after_lost_seconds >= 0 && std::isfinite(t.new_map_after_lost_seconds),
+          "tracker.new_map_after_lost_seconds", t.new_map_after_lost_seconds, ">= 0 and finite");
 
   const MapperOptions& m = mapper;
   require(m.triangulation_neighbours >= 1, "mapper.triangulation_neighbours", m.triangulation_neighbours, ">= 1");

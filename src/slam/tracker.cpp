@@ -37,9 +37,31 @@ void Tracker::reset() {
   velocity_.reset();
   initialization_frame_.reset();
   frames_lost_ = 0;
+  lost_since_.reset();
   most_tracked_since_keyframe_ = 0;
   std::lock_guard lock(records_mutex_);
   records_.clear();
+}
+
+void Tracker::set_map_aside() {
+  SetAsideMap aside;
+  aside.trajectory = trajectory_locked();
+  for (const auto& [id, keyframe] : map_.keyframes()) {
+    aside.keyframe_trajectory.push_back({keyframe.timestamp, keyframe.T_camera_world.inverse()});
+  }
+  aside.keyframes = map_.keyframe_count();
+  aside.points = map_.point_count();
+  {
+    std::lock_guard lock(records_mutex_);
+    set_aside_.push_back(std::move(aside));
+  }
+  map_.clear();
+  reset();
+}
+
+std::vector<SetAsideMap> Tracker::set_aside_maps() const {
+  std::lock_guard lock(records_mutex_);
+  return set_aside_;
 }
 
 void Tracker::start_in_loaded_map(bool fixed) {
@@ -92,11 +114,22 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
     result.state = TrackingState::Lost;
     velocity_.reset();
     ++frames_lost_;
-    if (!loaded_map_ && map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
+    if (!lost_since_) lost_since_ = frame.timestamp;
+    const double lost_for = frame.timestamp - *lost_since_;
+    const double give_up = config_.tracker.new_map_after_lost_seconds;
+    if (loaded_map_) return result;
+    if (map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
       // Reset under the map lock: a loop correction on the mapper's thread reads last_frame_ and velocity_.
       map_.clear();
       reset();
       result.reason += "; the young map was reset and initialisation restarts";
+    } else if (give_up > 0 && lost_for >= give_up) {
+      char seconds[32];
+      std::snprintf(seconds, sizeof seconds, "%.1f", lost_for);
+      result.reason += std::string("; relocalisation failed for ") + seconds +
+                       " s: the map is set aside and a new one starts";
+      result.new_map = true;
+      set_map_aside();
     }
     return result;
   }
@@ -105,6 +138,7 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
   if (!initialization_frame_) initialization_frame_ = frame.index;
   state_ = TrackingState::Ok;
   frames_lost_ = 0;
+  lost_since_.reset();
   frame.has_pose = true;
   if (last_frame_ && last_frame_->has_pose) velocity_ = frame.T_camera_world * last_frame_->T_camera_world.inverse();
   {
@@ -587,6 +621,10 @@ void Tracker::follow_map(const Map& map) {
 
 Trajectory Tracker::trajectory() const {
   std::lock_guard map_lock(map_.mutex());
+  return trajectory_locked();
+}
+
+Trajectory Tracker::trajectory_locked() const {
   std::lock_guard lock(records_mutex_);
   Trajectory trajectory;
   trajectory.reserve(records_.size());

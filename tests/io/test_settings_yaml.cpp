@@ -208,12 +208,14 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   const CameraSettings s = read_settings_from_string(kMinimal +
                                                          "Camera.fps: 15\nORBextractor.nFeatures: 1500\n"
                                                          "Tracker.initSearchRadius: 30\nTracker.initMinPoints: 60\n"
-                                                         "Tracker.localMapRadius: 2.5\nTracker.resetWhenLostBelowKeyframes: 0\n",
+                                                         "Tracker.localMapRadius: 2.5\nTracker.resetWhenLostBelowKeyframes: 0\n"
+                                                         "Tracker.newMapAfterLostSeconds: 2.5\n",
                                                      "cam.yaml");
   CHECK(s.tracker.init_search_radius == 30.0);
   CHECK(s.tracker.init_min_points == 60);
   CHECK(s.tracker.local_map_radius == 2.5);
   CHECK(s.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK(s.tracker.new_map_after_lost_seconds == 2.5);
   CHECK_FALSE(s.tracker.init_min_matches);
   CHECK_FALSE(s.tracker.motion_model_radius);
 
@@ -227,6 +229,7 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK(config.tracker.init_min_points == 60);
   CHECK(config.tracker.local_map_radius == 2.5f);
   CHECK(config.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK(config.tracker.new_map_after_lost_seconds == 2.5);
   CHECK(config.tracker.init_min_matches == 77);  // unstated: the preset's
   CHECK(config.tracker.motion_model_radius == preset.tracker.motion_model_radius);
   CHECK_NOTHROW(config.validate());
@@ -236,6 +239,7 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK(again.tracker.init_min_points == 60);
   CHECK(again.tracker.local_map_radius == 2.5);
   CHECK(again.tracker.reset_when_lost_below_keyframes == 0);
+  CHECK(again.tracker.new_map_after_lost_seconds == 2.5);
   CHECK_FALSE(again.tracker.init_min_matches);
 
   CHECK_THAT(error_of(kMinimal + "Tracker.initSearchRadius: 0\n"), Catch::Contains("Tracker.initSearchRadius must be positive"));
@@ -247,4 +251,6 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK_THAT(error_of(kMinimal + "Tracker.resetWhenLostBelowKeyframes: -1\n"),
              Catch::Contains("Tracker.resetWhenLostBelowKeyframes must be at least 0"));
   CHECK_THAT(error_of(kMinimal + "Tracker.motionModelRadius: .inf\n"), Catch::Contains("Tracker.motionModelRadius must be finite"));
+  CHECK_THAT(error_of(kMinimal + "Tracker.newMapAfterLostSeconds: -1\n"),
+             Catch::Contains("Tracker.newMapAfterLostSeconds must be at least 0"));
 }

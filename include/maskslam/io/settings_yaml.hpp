@@ -58,6 +58,7 @@ struct TrackerSettings {
   std::optional<double> local_map_radius;
   std::optional<int> min_local_map_inliers;
   std::optional<int> reset_when_lost_below_keyframes;
+  std::optional<double> new_map_after_lost_seconds;
 };
 
 /// A camera and how to read its images. camera.width and camera.height are 0 when the file does not

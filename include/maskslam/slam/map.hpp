@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -108,13 +109,18 @@ class Map {
   double scale_factor() const { return scale_factor_; }
   int n_levels() const { return n_levels_; }
   std::mutex& mutex() const { return mutex_; }
+  /// Empties the map; ids keep counting, and generation() grows.
   void clear();
+  /// How often the map was cleared: work begun on one generation (a global bundle adjustment solving in
+  /// the background) is not applied to the next.
+  std::uint64_t generation() const { return generation_; }
 
  private:
   std::map<KeyFrameId, KeyFrame> keyframes_;
   std::map<MapPointId, MapPoint> points_;
   KeyFrameId next_keyframe_id_ = 0;
   MapPointId next_point_id_ = 0;
+  std::uint64_t generation_ = 0;
   const Vocabulary* vocabulary_;
   KeyframeDatabase database_;
   double scale_factor_;

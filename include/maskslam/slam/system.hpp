@@ -233,8 +233,12 @@ class System {
 
   /// The map. While the mapper thread runs, hold map().mutex() when reading it.
   const Map& map() const { return map_; }
-  /// Every tracked frame's T_world_camera (map frame, monocular scale), following the keyframes' latest poses.
+  /// Every frame tracked in the current map: T_world_camera (map frame, monocular scale), following the
+  /// keyframes' latest poses.
   Trajectory trajectory() const { return tracker_.trajectory(); }
+  /// The maps set aside after relocalisation kept failing (TrackerOptions::new_map_after_lost_seconds),
+  /// oldest first; each in its own frame and scale. The current map is trajectory() and map().
+  std::vector<SetAsideMap> set_aside_maps() const { return tracker_.set_aside_maps(); }
   /// The keyframes' T_world_camera in timestamp order.
   Trajectory keyframe_trajectory() const {
     std::lock_guard lock(map_.mutex());

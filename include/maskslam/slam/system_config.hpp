@@ -60,6 +60,10 @@ struct TrackerOptions {
   int scarce_keyframe_tracked = 50;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
+  /// A larger map that relocalisation has failed to find for this long (seconds of frame time) is set
+  /// aside, its trajectory kept, and a new map is initialised (ORB-SLAM3's Atlas; its time_recently_lost
+  /// is 5 s). 0 keeps relocalising for ever. Maps loaded from a file are never set aside.
+  double new_map_after_lost_seconds = 5.0;
 };
 
 /// Local-mapping settings; defaults follow ORB-SLAM2's monocular mapper.

@@ -43,6 +43,9 @@ struct TrackResult {
   int local_keyframes = 0;
   int local_points_in_view = 0;
   bool new_keyframe = false;
+  /// Relocalisation had failed for TrackerOptions::new_map_after_lost_seconds: the map was set aside at
+  /// this frame (System::set_aside_maps()) and a new one is initialised from the next frames.
+  bool new_map = false;
   /// The keyframe the frame became, when new_keyframe.
   std::optional<KeyFrameId> keyframe;
   /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was

@@ -17,6 +17,15 @@
 
 namespace maskslam {
 
+/// A map set aside when relocalisation kept failing (TrackerOptions::new_map_after_lost_seconds): its
+/// tracked frames and keyframes as they were then, in that map's own frame and scale.
+struct SetAsideMap {
+  Trajectory trajectory;
+  Trajectory keyframe_trajectory;
+  std::size_t keyframes = 0;
+  std::size_t points = 0;
+};
+
 /// Monocular tracking in the ORB-SLAM2 manner: two-view initialisation, then per frame a pose from the
 /// constant-velocity model (or the reference keyframe, or relocalisation when lost), refined against the
 /// local map, and the decision whether the frame becomes a keyframe.
@@ -51,8 +60,10 @@ class Tracker {
   bool map_fixed() const { return map_fixed_; }
 
   TrackingState state() const { return state_; }
-  /// Every tracked frame, T_world_camera, in timestamp order.
+  /// Every frame tracked in the current map, T_world_camera, in timestamp order.
   Trajectory trajectory() const;
+  /// The maps set aside so far, oldest first.
+  std::vector<SetAsideMap> set_aside_maps() const;
   /// Set once initialisation succeeded: the index of the frame that completed it; in a loaded map, the
   /// first frame relocalised in it.
   std::optional<std::uint64_t> initialization_frame() const { return initialization_frame_; }
@@ -71,6 +82,10 @@ class Tracker {
   static SE3d offset_now(const FrameRecord& record, const KeyFrame& reference);
 
   TrackResult initialize(Frame& frame);
+  /// trajectory() with the map locked by the caller.
+  Trajectory trajectory_locked() const;
+  /// Keeps the current map's trajectories, clears the map and starts initialising again (map locked).
+  void set_map_aside();
   void keyframe_inserted(KeyFrameId id);
   bool track_with_motion_model(Frame& frame);
   bool track_reference_keyframe(Frame& frame);
@@ -102,11 +117,14 @@ class Tracker {
   std::uint64_t last_relocalization_frame_ = 0;
   std::optional<std::uint64_t> initialization_frame_;
   int frames_lost_ = 0;
+  /// Frame time of the first frame lost since the last tracked one.
+  std::optional<double> lost_since_;
   bool loaded_map_ = false;
   bool map_fixed_ = false;
 
   mutable std::mutex records_mutex_;
   std::vector<FrameRecord> records_;
+  std::vector<SetAsideMap> set_aside_;
 };
 
 }  // namespace maskslam
