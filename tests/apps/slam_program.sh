@@ -165,4 +165,32 @@ assert made["saved_map"] and localised["saved_map"] is None, (made["saved_map"],
 assert m["use"] == "localisation" and m["keyframes"] == made["keyframes"] == localised["keyframes"], (m, made["keyframes"])
 assert m["first_localised_frame"] == 0 and m["localised_frames"] == localised["frames"] == 60, m
 PY
-echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete, a saved map localised in"
+# Carried to a place it never saw (another world's frames, on the same clock), the camera cannot relocalise:
+# with Tracker.newMapAfterLostSeconds 0.5 the first map is set aside and a second one started, each map's
+# trajectory written and counted in report.json.
+"$bin/maskslam-synth" --world endoscope --frames 90 --width 320 --height 240 --seed 6 --static --out "$work/other" > /dev/null
+carried="$work/carried"
+mkdir -p "$carried"
+ln -s "$work/data" "$carried/first"
+ln -s "$work/other" "$carried/second"
+awk '/^#/ { next } FNR == NR { print $1, "first/" $2; last = $1; next } { printf "%.6f second/%s\n", last + 0.033333 + $1, $2 }' \
+  "$work/data/rgb.txt" "$work/other/rgb.txt" > "$carried/rgb.txt"
+{ cat "$work/data/camera.yaml"; echo "Tracker.newMapAfterLostSeconds: 0.5"; } > "$carried/camera.yaml"
+"$bin/endoscope_slam" --dataset "tum:$carried" --segmenter none --rejector none --deterministic --quiet \
+  --out "$work/run_carried" > /dev/null 2> "$work/carried_stderr"
+for file in trajectory_map0.txt trajectory_map1.txt keyframes_map0.txt keyframes_map1.txt; do
+  [ -s "$work/run_carried/$file" ] || fail "no $file after a map was set aside"
+done
+grep -q "relocalisation failed for good 1 time(s): 2 maps" "$work/carried_stderr" || fail "the second map was not warned about"
+python3 - "$work/run_carried/report.json" "$work/run_carried" <<'PY' || fail "report.json's maps"
+import json, sys
+r = json.load(open(sys.argv[1]))
+maps = r["maps"]
+assert len(maps) == 2 and maps[0]["tracked_frames"] >= 40 and maps[1]["tracked_frames"] >= 40, maps
+assert maps[0]["last_timestamp"] < maps[1]["first_timestamp"], maps
+lines = [sum(1 for l in open(f"{sys.argv[2]}/trajectory_map{k}.txt") if not l.startswith("#")) for k in (0, 1)]
+assert lines == [m["tracked_frames"] for m in maps], (lines, maps)
+main = max(range(2), key=lambda k: (maps[k]["tracked_frames"], k))
+assert r["main_map"] == main, (r["main_map"], maps)
+PY
+echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete, a saved map localised in, a lost map set aside"
