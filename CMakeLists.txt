@@ -25,6 +25,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d dnn videoio video)
 find_package(Ceres 2.1 REQUIRED)
 find_package(Threads REQUIRED)
+# report.json: escaping, UTF-8 and non-finite numbers done right instead of by a hand-written writer.
+find_package(nlohmann_json 3.11 REQUIRED)
 
 if(MASKSLAM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -84,7 +86,8 @@ set_target_properties(maskslam_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDE
 
 add_library(maskslam_app ${MASKSLAM_APP_SOURCES})
 add_library(maskslam::app ALIAS maskslam_app)
-target_link_libraries(maskslam_app PUBLIC maskslam PRIVATE Ceres::ceres $<BUILD_INTERFACE:maskslam_warnings>)
+target_link_libraries(maskslam_app PUBLIC maskslam
+  PRIVATE Ceres::ceres nlohmann_json::nlohmann_json $<BUILD_INTERFACE:maskslam_warnings>)
 set_target_properties(maskslam_app PROPERTIES EXPORT_NAME app POSITION_INDEPENDENT_CODE ON)
 
 install(TARGETS maskslam maskslam_sim maskslam_app EXPORT maskslamTargets

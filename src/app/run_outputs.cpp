@@ -56,23 +56,6 @@ std::optional<double> motion_over_depth(const std::vector<FrameStats>& stats, st
   return step / current.median_depth;
 }
 
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
-      out += escaped;
-    } else {
-      out += c;
-    }
-  }
-  return out + '"';
-}
-
 const std::vector<std::string>& RunOutputs::file_names() {
   static const std::vector<std::string> names{"trajectory.txt", "keyframes.txt", "map.ply",
                                               "report.json",    "frames.csv",    "trajectory.png"};

@@ -33,9 +33,6 @@ struct FrameStats {
 /// loop correction may have landed between the two poses.
 std::optional<double> motion_over_depth(const std::vector<FrameStats>& stats, std::size_t i);
 
-/// A JSON string literal of `text`.
-std::string json_string(const std::string& text);
-
 class RunOutputs {
  public:
   /// Every file a run writes; an earlier run's are removed when a new one starts in the same folder, so

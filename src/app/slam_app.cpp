@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <span>
@@ -28,7 +29,6 @@
 #include "maskslam/io/command_line.hpp"
 #include "maskslam/io/dataset.hpp"
 #include "maskslam/io/settings_yaml.hpp"
-#include "maskslam/io/text_records.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
@@ -365,102 +365,99 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
     warnings.push_back(text.str());
   }
 
+  using Json = nlohmann::ordered_json;
+  const auto optional_number = [](const auto& value) { return value ? Json(*value) : Json(nullptr); };
+  Json report;
+  report["program"] = defaults.program;
+  report["dataset"] = a.dataset;
+  report["preset"] = a.preset;
+  report["segmenter"] = a.segmenter;
+  report["rejector"] = a.rejector;
+  report["backend"] = a.backend;
+  report["mask_dilation"] = a.mask_dilation;
+  report["deterministic"] = a.deterministic;
+  report["orb_features"] = config.extractor.n_features;
+  report["mask_support_radius"] = config.extractor.mask_support_radius;
+  report["mask_fill"] = config.extractor.mask_fill;
+  report["mask_fill_margin"] = config.extractor.mask_fill_margin;
+  report["frames"] = stats.size();
+  report["tracked_frames"] = tracked;
+  report["tracked_percent"] = tracked_percent;
+  report["run_failed"] = run_failed;
+  report["finished"] = record.finished;
+  report["stopped_by_signal"] = record.signal ? Json(record.signal) : Json(nullptr);
+  report["error"] = record.error ? Json(*record.error) : Json(nullptr);
+  report["skipped_frames"] = Json::array();
+  for (const SkippedFrame& skipped : record.skipped) {
+    report["skipped_frames"].push_back({{"input_frame", skipped.index}, {"error", skipped.error}});
+  }
+  report["keyframes"] = keyframe_count;
+  report["keyframes_deferred"] = deferred;
+  report["map_points"] = point_count;
+  report["maps"] = Json::array();
+  for (std::size_t k = 0; k < maps.size(); ++k) {
+    const Trajectory& t = maps[k].trajectory;
+    Json entry = {{"map", k},
+                  {"tracked_frames", t.size()},
+                  {"keyframes", maps[k].keyframes},
+                  {"points", maps[k].points}};
+    if (!t.empty()) {
+      entry["first_timestamp"] = t.front().timestamp;
+      entry["last_timestamp"] = t.back().timestamp;
+    }
+    report["maps"].push_back(std::move(entry));
+  }
+  report["main_map"] = main_map;
+  report["loops_closed"] = Json::array();
+  for (const LoopClosure& loop : loops) {
+    report["loops_closed"].push_back({{"keyframe", loop.current},
+                                      {"loop_keyframe", loop.loop},
+                                      {"scale", loop.S_current_loop.scale()},
+                                      {"sim3_inliers", loop.sim3_inliers},
+                                      {"loop_matches", loop.loop_matches}});
+  }
+  report["initialization_frame"] = optional_number(slam.initialization_frame());
+  report["loaded_map"] = nullptr;
+  if (!a.load_map.empty()) {
+    report["loaded_map"] = {{"file", a.load_map},
+                            {"use", a.localize ? "localisation" : "continuation"},
+                            {"keyframes", record.loaded_keyframes},
+                            {"points", record.loaded_points},
+                            {"localised_frames", tracked},
+                            {"first_localised_frame", optional_number(slam.initialization_frame())}};
+  }
+  report["saved_map"] = record.map_saved ? Json(a.save_map) : Json(nullptr);
+  report["tracking_ms_mean"] = mean_ms;
+  report["tracking_ms_median"] = median_of(tracking_ms);
+  const auto per_frame = [&](auto get) {
+    Json values = Json::array();
+    for (const app::FrameStats& s : stats) values.push_back(get(s.result));
+    return values;
+  };
+  report["keypoints_extracted"] = per_frame([](const TrackResult& r) { return r.keypoints_extracted; });
+  report["keypoints_rejected"] = per_frame([](const TrackResult& r) { return r.keypoints_rejected; });
+  report["corners_detected"] = per_frame([](const TrackResult& r) { return r.corners_detected; });
+  report["corners_masked"] = per_frame([](const TrackResult& r) { return r.corners_masked; });
+  report["ground_truth_frames"] = ground_truth.size();
+  report["ate"] = nullptr;
+  if (ate) {
+    report["ate"] = {{"rmse", ate->error.rmse}, {"mean", ate->error.mean},  {"median", ate->error.median},
+                     {"max", ate->error.max},   {"scale", ate->scale},      {"n", ate->n},
+                     {"alignment", "sim3"}};
+  }
+  report["ate_coverage_percent"] = optional_number(ate_coverage);
+  report["drift"] = {{"flagged", jumps.flagged()},
+                     {"steps", jumps.steps},
+                     {"median_motion_over_depth", jumps.median},
+                     {"worst_ratio", jumps.worst_ratio},
+                     {"worst_frame", jumps.worst_index},
+                     {"jump_frames", jumps.indices}};
+  report["warnings"] = warnings;
+  report["rpe"] = nullptr;
+  if (rpe) report["rpe"] = {{"translation_rmse", rpe->translation.rmse}, {"rotation_rmse_rad", rpe->rotation.rmse}};
+  // NaN and infinities come out as null; bytes that are not UTF-8 (a path, say) as U+FFFD.
   outputs.commit("report.json", [&](std::ostream& json) {
-    json << std::setprecision(10) << "{\n"
-         << "  \"program\": \"" << defaults.program << "\",\n"
-         << "  \"dataset\": " << app::json_string(a.dataset) << ",\n"
-         << "  \"preset\": \"" << a.preset << "\",\n"
-         << "  \"segmenter\": \"" << a.segmenter << "\", \"rejector\": \"" << a.rejector << "\", \"backend\": \""
-         << a.backend << "\", \"mask_dilation\": " << a.mask_dilation
-         << ", \"deterministic\": " << (a.deterministic ? "true" : "false") << ",\n"
-         << "  \"orb_features\": " << config.extractor.n_features << ", \"mask_support_radius\": "
-         << config.extractor.mask_support_radius << ", \"mask_fill\": " << (config.extractor.mask_fill ? "true" : "false")
-         << ", \"mask_fill_margin\": " << config.extractor.mask_fill_margin << ",\n"
-         << "  \"frames\": " << stats.size() << ",\n"
-         << "  \"tracked_frames\": " << tracked << ",\n"
-         << "  \"tracked_percent\": " << tracked_percent << ",\n"
-         << "  \"run_failed\": " << (run_failed ? "true" : "false") << ",\n"
-         << "  \"finished\": " << (record.finished ? "true" : "false") << ",\n"
-         << "  \"stopped_by_signal\": ";
-    if (record.signal) json << record.signal; else json << "null";
-    json << ",\n  \"error\": " << (record.error ? app::json_string(*record.error) : std::string("null")) << ",\n"
-         << "  \"skipped_frames\": [";
-    for (std::size_t i = 0; i < record.skipped.size(); ++i) {
-      json << (i ? ", " : "") << "{\"input_frame\": " << record.skipped[i].index
-           << ", \"error\": " << app::json_string(record.skipped[i].error) << "}";
-    }
-    json << "],\n"
-         << "  \"keyframes\": " << keyframe_count << ",\n"
-         << "  \"keyframes_deferred\": " << deferred << ",\n"
-         << "  \"map_points\": " << point_count << ",\n"
-         << "  \"maps\": [";
-    for (std::size_t k = 0; k < maps.size(); ++k) {
-      const Trajectory& t = maps[k].trajectory;
-      json << (k ? ", " : "") << "{\"map\": " << k << ", \"tracked_frames\": " << t.size()
-           << ", \"keyframes\": " << maps[k].keyframes << ", \"points\": " << maps[k].points;
-      if (!t.empty()) {
-        json << ", \"first_timestamp\": " << detail::exact_decimal(t.front().timestamp)
-             << ", \"last_timestamp\": " << detail::exact_decimal(t.back().timestamp);
-      }
-      json << "}";
-    }
-    json << "],\n"
-         << "  \"main_map\": " << main_map << ",\n"
-         << "  \"loops_closed\": [";
-    for (std::size_t i = 0; i < loops.size(); ++i) {
-      json << (i ? ", " : "") << "{\"keyframe\": " << loops[i].current << ", \"loop_keyframe\": " << loops[i].loop
-           << ", \"scale\": " << loops[i].S_current_loop.scale() << ", \"sim3_inliers\": " << loops[i].sim3_inliers
-           << ", \"loop_matches\": " << loops[i].loop_matches << "}";
-    }
-    json << "],\n"
-         << "  \"initialization_frame\": ";
-    if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
-    json << ",\n  \"loaded_map\": ";
-    if (!a.load_map.empty()) {
-      json << "{\"file\": " << app::json_string(a.load_map) << ", \"use\": \""
-           << (a.localize ? "localisation" : "continuation") << "\", \"keyframes\": " << record.loaded_keyframes
-           << ", \"points\": " << record.loaded_points << ", \"localised_frames\": " << tracked
-           << ", \"first_localised_frame\": ";
-      if (slam.initialization_frame()) json << *slam.initialization_frame(); else json << "null";
-      json << "}";
-    } else {
-      json << "null";
-    }
-    json << ",\n  \"saved_map\": " << (record.map_saved ? app::json_string(a.save_map) : std::string("null"));
-    json << ",\n  \"tracking_ms_mean\": " << mean_ms << ",\n  \"tracking_ms_median\": " << median_of(tracking_ms) << ",\n";
-    const auto array = [&](const char* name, auto get) {
-      json << "  \"" << name << "\": [";
-      for (std::size_t i = 0; i < stats.size(); ++i) json << (i ? "," : "") << get(stats[i]);
-      json << "],\n";
-    };
-    array("keypoints_extracted", [](const app::FrameStats& s) { return s.result.keypoints_extracted; });
-    array("keypoints_rejected", [](const app::FrameStats& s) { return s.result.keypoints_rejected; });
-    array("corners_detected", [](const app::FrameStats& s) { return s.result.corners_detected; });
-    array("corners_masked", [](const app::FrameStats& s) { return s.result.corners_masked; });
-    json << "  \"ground_truth_frames\": " << ground_truth.size() << ",\n";
-    if (ate) {
-      json << "  \"ate\": {\"rmse\": " << ate->error.rmse << ", \"mean\": " << ate->error.mean << ", \"median\": "
-           << ate->error.median << ", \"max\": " << ate->error.max << ", \"scale\": " << ate->scale << ", \"n\": " << ate->n
-           << ", \"alignment\": \"sim3\"},\n"
-           << "  \"ate_coverage_percent\": " << *ate_coverage << ",\n";
-    } else {
-      json << "  \"ate\": null,\n  \"ate_coverage_percent\": null,\n";
-    }
-    json << "  \"drift\": {\"flagged\": " << (jumps.flagged() ? "true" : "false") << ", \"steps\": " << jumps.steps
-         << ", \"median_motion_over_depth\": " << jumps.median << ", \"worst_ratio\": " << jumps.worst_ratio
-         << ", \"worst_frame\": " << jumps.worst_index << ", \"jump_frames\": [";
-    for (std::size_t i = 0; i < jumps.indices.size(); ++i) json << (i ? "," : "") << jumps.indices[i];
-    json << "]},\n";
-    json << "  \"warnings\": [";
-    for (std::size_t i = 0; i < warnings.size(); ++i) json << (i ? ", " : "") << app::json_string(warnings[i]);
-    json << "],\n";
-    if (rpe) {
-      json << "  \"rpe\": {\"translation_rmse\": " << rpe->translation.rmse << ", \"rotation_rmse_rad\": "
-           << rpe->rotation.rmse << "}\n";
-    } else {
-      json << "  \"rpe\": null\n";
-    }
-    json << "}\n";
+    json << report.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
   });
   if (!final) return run_failed;
   outputs.close_frame_log();

@@ -108,6 +108,15 @@ python3 - "$work/out_odd_path/report.json" "$odd" <<'PY' || fail "odd path: repo
 import json, sys
 assert json.load(open(sys.argv[1]))["dataset"] == "tum:" + sys.argv[2]
 PY
+# A path whose bytes are not UTF-8 still gives a report.json that strict parsers read (U+FFFD in their place).
+latin1=$(printf '%s/caf\351' "$work")
+cp -r "$work/data" "$latin1"
+case_ latin1_path 0 "" report -- "$slam" --dataset "tum:$latin1" --segmenter gt --deterministic --quiet --max-frames 10
+python3 - "$work/out_latin1_path/report.json" <<'PY' || fail "latin-1 path: report.json"
+import json, sys
+dataset = json.loads(open(sys.argv[1], "rb").read().decode("utf-8", errors="strict"))["dataset"]
+assert dataset.endswith("caf\ufffd"), dataset
+PY
 
 # SIGTERM mid-run: tracking stops, everything is written, exit code 128 + 15.
 cases=$((cases + 1))

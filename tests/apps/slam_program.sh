@@ -55,7 +55,7 @@ grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no
 deferred=$(awk -F, 'NR > 1 { n += $7 } END { print n }' "$work/run/frames.csv")
 [ "$deferred" -eq 0 ] || fail "a deterministic run's frames.csv marks $deferred deferred keyframes"
 grep -q '"keyframes_deferred": 0,' "$work/run/report.json" || fail "report.json does not count 0 deferred keyframes"
-grep -q '"orb_features": 1000, "mask_support_radius": 3,' "$work/run/report.json" ||
+grep -q '"orb_features": 1000,' "$work/run/report.json" && grep -q '"mask_support_radius": 3,' "$work/run/report.json" ||
   fail "report.json does not give the camera.yaml's 1000 features and the default mask support radius, 3"
 grep -q '"mask_dilation": 0,' "$work/run/report.json" || fail "report.json does not give the default mask dilation, 0"
 # A settings file without ORBextractor.nFeatures leaves the program's preset (driving: 2000) in force.
@@ -66,7 +66,7 @@ code=0
 "$bin/driving_slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
   --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null 2>&1 || code=$?
 [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "a 3-frame run exited with $code"
-grep -q '"orb_features": 2000, "mask_support_radius": 5,' "$work/run_preset/report.json" ||
+grep -q '"orb_features": 2000,' "$work/run_preset/report.json" && grep -q '"mask_support_radius": 5,' "$work/run_preset/report.json" ||
   fail "a settings file without nFeatures replaced the preset, or its maskSupportRadius was not used"
 grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
 # maskslam-slam --preset driving is driving_slam: the same run, the same outputs.
@@ -75,8 +75,9 @@ code=0
   --deterministic --quiet --max-frames 3 --mask-dilation 4 --out "$work/run_generic" > /dev/null 2>&1 || code=$?
 [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "maskslam-slam --preset driving exited with $code"
 grep -q '"preset": "driving",' "$work/run_generic/report.json" || fail "report.json does not name the preset"
-grep -q '"segmenter": "motion", "rejector": "mask", "backend": "ceres", "mask_dilation": 4,' "$work/run_generic/report.json" ||
-  fail "maskslam-slam --preset driving did not take the driving preset's policies"
+python3 -c 'import json, sys; r = json.load(open(sys.argv[1]))
+assert (r["segmenter"], r["rejector"], r["backend"], r["mask_dilation"]) == ("motion", "mask", "ceres", 4)' \
+  "$work/run_generic/report.json" || fail "maskslam-slam --preset driving did not take the driving preset's policies"
 grep -q '"orb_features": 2000,' "$work/run_generic/report.json" || fail "maskslam-slam --preset driving lost its 2000 features"
 for file in trajectory.txt keyframes.txt map.ply; do
   cmp -s "$work/run_preset/$file" "$work/run_generic/$file" ||
