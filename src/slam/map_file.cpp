@@ -41,6 +41,16 @@ class Writer {
   std::string bytes_;
 };
 
+// Within a few percent of the payload's size, so that writing it grows the buffer once.
+std::size_t payload_size_estimate(const Map& map) {
+  std::size_t bytes = 256;
+  for (const auto& [id, keyframe] : map.keyframes()) {
+    bytes += kKeyframeBytes + keyframe.keypoints.size() * kKeypointBytes + keyframe.covisibility.size() * 8;
+  }
+  for (const auto& [id, point] : map.points()) bytes += kPointBytes + point.observations.size() * kObservationBytes;
+  return bytes;
+}
+
 class Reader {
  public:
   Reader(const std::string& bytes, std::size_t begin, const std::string& source)
@@ -238,6 +248,7 @@ MapPoint get_point(Reader& in) {
 
 std::string encode_map(const Map& map, const MapFileExtras& extras) {
   Writer payload;
+  payload.bytes().reserve(payload_size_estimate(map) + extras.loop_edges.size() * 8);
   put_camera(payload, extras.camera);
   payload.put(map.scale_factor());
   payload.put(std::int32_t(map.n_levels()));
@@ -255,6 +266,7 @@ std::string encode_map(const Map& map, const MapFileExtras& extras) {
   }
 
   Writer file;
+  file.bytes().reserve(kHeaderBytes + payload.bytes().size());
   file.put_bytes(kMagic, sizeof(kMagic));
   file.put(kMapFileVersion);
   file.put(std::uint64_t(payload.bytes().size()));
