@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
 
 #include "maskslam/backend/ceres_backend.hpp"
@@ -85,28 +86,33 @@ Run drive(Slam& slam, const World& world, int first) {
   return run;
 }
 
-// One mapped lap of the circuit, saved; shared by the tests below (mapping costs more than the checks).
-const fs::path& mapped_lap() {
-  static const fs::path path = [] {
-    const World world = make_world("endoscope", circuit(300));
-    Slam slam(world.camera(), config_for(world));
-    drive(slam, world, 0);
-    const fs::path file = scratch("lap.map");
-    slam.save_map(file.string());
-    return file;
-  }();
-  return path;
+// A saved map of the circuit's first `frames` frames of a 300-frame lap (the whole lap for the accuracy
+// tests, a third of it for the file checks), made once per test program.
+fs::path mapped(int frames) {
+  static std::map<int, fs::path> made;
+  if (const auto it = made.find(frames); it != made.end()) return it->second;
+  WorldOptions options = circuit(300);
+  const World world = make_world("endoscope", options);
+  Slam slam(world.camera(), config_for(world));
+  for (int k = 0; k < frames; ++k) slam.track(world.render(k).image, world.timestamp(k));
+  slam.finish();
+  const fs::path file = scratch("circuit_" + std::to_string(frames) + ".map");
+  slam.save_map(file.string());
+  return made[frames] = file;
 }
+
+fs::path mapped_lap() { return mapped(300); }
+fs::path mapped_stretch() { return mapped(100); }
 
 }  // namespace
 
 TEST_CASE("A saved map loads back equal, and saving it again gives the same bytes", "[map_file]") {
   const World world = make_world("endoscope", circuit(300));
-  const std::string saved = read_bytes(mapped_lap());
+  const std::string saved = read_bytes(mapped_stretch());
   REQUIRE(saved.size() > kHeader);
 
   Slam slam(world.camera(), config_for(world));
-  slam.load_map(mapped_lap().string(), LoadedMapUse::Continuation);
+  slam.load_map(mapped_stretch().string(), LoadedMapUse::Continuation);
   const fs::path again = scratch("lap_again.map");
   slam.save_map(again.string());
   CHECK(read_bytes(again) == saved);
@@ -115,10 +121,10 @@ TEST_CASE("A saved map loads back equal, and saving it again gives the same byte
   // Independently of the encoder: what the map holds after loading is what the run made.
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());
   Map loaded(config_for(world).extractor.scale_factor, config_for(world).extractor.n_levels, &vocabulary);
-  load_map(mapped_lap().string(), loaded, &world.camera());
+  load_map(mapped_stretch().string(), loaded, &world.camera());
   const Map& map = slam.map();
   INFO(map.keyframe_count() << " keyframes, " << map.point_count() << " points");
-  REQUIRE(map.keyframe_count() >= 20);
+  REQUIRE(map.keyframe_count() >= 10);
   REQUIRE(map.keyframe_count() == loaded.keyframe_count());
   REQUIRE(map.point_count() == loaded.point_count());
   for (const auto& [id, keyframe] : loaded.keyframes()) {
@@ -140,19 +146,19 @@ TEST_CASE("A saved map loads back equal, and saving it again gives the same byte
 
 TEST_CASE("Localisation in a saved map: a later pass over the circuit, started elsewhere, tracks in the map's frame "
           "and leaves the map as it was",
-          "[map_file]") {
+          "[map_file][accuracy]") {
   // The same circuit sampled at 270 frames a lap instead of 300: other camera positions and other wobble of
   // the view, entered half-way round.
   const World mapping_world = make_world("endoscope", circuit(300));
   const World world = make_world("endoscope", circuit(270));
   const std::string before = read_bytes(mapped_lap());
 
-  Slam mapped(mapping_world.camera(), config_for(mapping_world));
-  mapped.load_map(mapped_lap().string(), LoadedMapUse::Localisation);
-  const std::size_t keyframes = mapped.map().keyframe_count();
-  const std::size_t points = mapped.map().point_count();
+  Slam localised(mapping_world.camera(), config_for(mapping_world));
+  localised.load_map(mapped_lap().string(), LoadedMapUse::Localisation);
+  const std::size_t keyframes = localised.map().keyframe_count();
+  const std::size_t points = localised.map().point_count();
   constexpr int kStart = 135;
-  const Run run = drive(mapped, world, kStart);
+  const Run run = drive(localised, world, kStart);
   const int frames = world.options().frames - kStart;
   const AteResult ate = compute_ate(run.ground_truth, run.trajectory);
   INFO("localised " << run.tracked << " of " << frames << " frames, first at frame " << run.first_tracked.value_or(999)
@@ -160,8 +166,8 @@ TEST_CASE("Localisation in a saved map: a later pass over the circuit, started e
   REQUIRE(run.first_tracked.has_value());
   CHECK(*run.first_tracked <= 5);
   CHECK(run.tracked >= frames * 9 / 10);
-  CHECK(mapped.map().keyframe_count() == keyframes);
-  CHECK(mapped.map().point_count() == points);
+  CHECK(localised.map().keyframe_count() == keyframes);
+  CHECK(localised.map().point_count() == points);
   // The circuit is about 0.46 m round; the static world's bound is 1 % of it.
   CHECK(ate.error.rmse < 0.0046);
   CHECK(read_bytes(mapped_lap()) == before);
@@ -173,7 +179,8 @@ TEST_CASE("Localisation in a saved map: a later pass over the circuit, started e
   CHECK(ate.scale == Approx(made_scale).epsilon(0.05));
 }
 
-TEST_CASE("Continuation: a loaded map is extended, its ids go on and its old keyframes stay", "[map_file]") {
+TEST_CASE("Continuation: a loaded map is extended, its ids go on and its old keyframes stay",
+          "[map_file][accuracy]") {
   const World world = make_world("endoscope", circuit(270));
   Slam slam(world.camera(), config_for(world));
   slam.load_map(mapped_lap().string(), LoadedMapUse::Continuation);
@@ -190,7 +197,7 @@ TEST_CASE("Continuation: a loaded map is extended, its ids go on and its old key
 TEST_CASE("A bad map file is refused with InputError naming it and the problem, and the map stays empty",
           "[map_file]") {
   const World world = make_world("endoscope", circuit(300));
-  const std::string good = read_bytes(mapped_lap());
+  const std::string good = read_bytes(mapped_stretch());
   const auto refused = [&](const std::string& bytes, const std::string& expected, const PinholeCamera& camera) {
     const fs::path path = scratch("bad.map");
     write_bytes(path, bytes);
@@ -242,7 +249,7 @@ TEST_CASE("A bad map file is refused with InputError naming it and the problem, 
     SystemConfig config = config_for(world);
     config.extractor.n_levels = 6;
     Slam slam(world.camera(), config);
-    CHECK_THROWS_WITH(slam.load_map(mapped_lap().string(), LoadedMapUse::Localisation),
+    CHECK_THROWS_WITH(slam.load_map(mapped_stretch().string(), LoadedMapUse::Localisation),
                       Catch::Contains("another scale pyramid"));
   }
   SECTION("a dangling id") {
@@ -259,7 +266,7 @@ TEST_CASE("A bad map file is refused with InputError naming it and the problem, 
   SECTION("a map is loaded before the first frame only") {
     Slam slam(world.camera(), config_for(world));
     slam.track(world.render(0).image, 0.0);
-    CHECK_THROWS_WITH(slam.load_map(mapped_lap().string(), LoadedMapUse::Localisation),
+    CHECK_THROWS_WITH(slam.load_map(mapped_stretch().string(), LoadedMapUse::Localisation),
                       Catch::Contains("before the first frame"));
   }
   Map empty;
@@ -270,13 +277,14 @@ TEST_CASE("Mutated map files load as a consistent map or throw InputError, nothi
   // The mutation harness of the text parsers, for the binary format: bytes flipped, runs overwritten,
   // counts enlarged, pieces cut out, each with the checksum made to fit so that the parser is reached.
   const World world = make_world("endoscope", circuit(300));
-  const std::string good = read_bytes(mapped_lap());
+  const std::string good = read_bytes(mapped_stretch());
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());
   std::mt19937 rng(5);
   const auto pick = [&](std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng); };
+  constexpr int kVariants = 300;
   int loaded = 0;
   int refused = 0;
-  for (int variant = 0; variant < 300; ++variant) {
+  for (int variant = 0; variant < kVariants; ++variant) {
     std::string bytes = good;
     for (int edit = 1 + int(pick(3)); edit > 0; --edit) {
       const std::size_t at = kHeader + pick(bytes.size() - kHeader);
@@ -311,6 +319,6 @@ TEST_CASE("Mutated map files load as a consistent map or throw InputError, nothi
     }
   }
   INFO(loaded << " mutants loaded, " << refused << " refused");
-  CHECK(loaded + refused == 300);
+  CHECK(loaded + refused == kVariants);
   CHECK(refused > 0);
 }
