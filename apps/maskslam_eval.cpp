@@ -25,6 +25,7 @@
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/tum.hpp"
 #include "maskslam/io/trajectory_io.hpp"
+#include "maskslam/segment/mask_carrier.hpp"
 
 namespace {
 
@@ -48,8 +49,13 @@ constexpr const char* kUsage = R"(usage:
       with the mask filled (ORBextractor.maskFill 1) and not, and prints per frame the keypoints of the dynamic frame the
       twin lacks and those whose descriptor differs: keypoints= missing= changed= missing_unfilled=
       changed_unfilled= n= (means per frame)
+  maskslam-eval carry DIR [--method flow|hold] [--grow PIXELS_PER_FRAME] [--ages A] [--every N]
+      carries the mask of every Nth frame of a TUM folder with masks to the A frames after it and prints the
+      IoU against those frames' own masks and the share of their masked pixels it covers, per age (summed
+      over the folder): iou0= ... iouA= recall0= ... recallA= n=
 Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.
-Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23 --every 10.
+Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23 --every 10
+         --method flow --grow 1 --ages 10.
 Masks are 8-bit single-channel images, 255 = positive, 0 = negative, paired by file name stem.
 )";
 
@@ -284,6 +290,51 @@ int run_twin(int argc, char** argv) {
 
 }  // namespace
 
+// Micro-averaged IoU (the dataset's summed counts) of masks carried 1..A frames, per age: how well a mask
+// computed on an earlier frame stands for the current one.
+int run_carry(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 1, {"method", "grow", "ages", "every"});
+  const std::string method = arguments.option("method", {"hold", "flow"}, "flow");
+  const double ages = arguments.number("ages", 10);
+  const double every = arguments.number("every", 10);
+  if (ages < 1 || ages > 100 || ages != std::floor(ages)) throw maskslam::UsageError("--ages needs a whole number 1..100");
+  if (every < 1 || every != std::floor(every)) throw maskslam::UsageError("--every needs a positive whole number");
+  maskslam::MaskCarrierOptions options;
+  options.method = method == "hold" ? maskslam::MaskCarry::Hold : maskslam::MaskCarry::Flow;
+  options.grow_per_frame = arguments.number("grow", options.grow_per_frame);
+  maskslam::MaskCarrier carrier(options);
+  maskslam::TumSequence sequence(arguments.positional[0]);
+  std::vector<maskslam::SequenceFrame> frames;
+  while (auto frame = sequence.next()) {
+    if (frame->mask.empty()) throw maskslam::InputError("the dataset has no mask for this frame", frame->source);
+    frames.push_back(std::move(*frame));
+  }
+  const auto max_age = static_cast<std::size_t>(ages);
+  std::vector<maskslam::ConfusionCounts> counts(max_age + 1);
+  std::size_t sources = 0;
+  for (std::size_t s = 0; s + max_age < frames.size(); s += static_cast<std::size_t>(every)) {
+    ++sources;
+    for (std::size_t age = 0; age <= max_age; ++age) {
+      const cv::Mat carried = carrier.carry(frames[s].mask, frames[s].image, frames[s + age].image, int(age));
+      counts[age] += maskslam::count_confusion(frames[s + age].mask, carried);
+    }
+  }
+  if (sources == 0) throw maskslam::InputError("fewer frames than --ages + 1", arguments.positional[0]);
+  std::vector<std::pair<std::string, double>> values;
+  for (std::size_t age = 0; age <= max_age; ++age) {
+    values.emplace_back("iou" + std::to_string(age), maskslam::segmentation_scores(counts[age]).iou);
+  }
+  // What matters most for rejection: the share of the truly moving pixels the carried mask still covers.
+  for (std::size_t age = 0; age <= max_age; ++age) {
+    const auto& c = counts[age];
+    const double moving = double(c.true_positive + c.false_negative);
+    values.emplace_back("recall" + std::to_string(age), moving > 0 ? double(c.true_positive) / moving : 1.0);
+  }
+  values.emplace_back("n", double(sources));
+  print_values(values);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
     if (argc < 2) throw maskslam::UsageError("missing command");
@@ -294,6 +345,7 @@ int main(int argc, char** argv) {
     if (command == "seg") return run_seg(argc, argv);
     if (command == "length") return run_length(argc, argv);
     if (command == "twin") return run_twin(argc, argv);
+    if (command == "carry") return run_carry(argc, argv);
     if (command == "-h" || command == "--help" || command == "help") {
       std::cout << kUsage;
       return 0;
