@@ -13,6 +13,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/segment/dehaze.hpp"
 #include "maskslam/segment/endoscope.hpp"
+#include "maskslam/segment/mask_carrier.hpp"
 #include "maskslam/segment/motion.hpp"
 #include "maskslam/segment/network_presets.hpp"
 #include "maskslam/segment/onnx_segmenter.hpp"
@@ -67,6 +68,14 @@ void motion(benchmark::State& state) {
   });
 }
 
+// A mask carried between two frames of a moving camera: the dense flow and the remap (no growth).
+void carry(benchmark::State& state) {
+  const test::MotionPair pair = test::motion_pair(size_of(state), 7, {0.12, 0.0, 0.05}, {0.0, 0.08, 0.0});
+  const test::LabelledImage scene = test::endoscope_scene(size_of(state), 7, 2, true);
+  MaskCarrier carrier({MaskCarry::Flow, 0.0, 0});
+  run(state, [&] { return carrier.carry(scene.mask, pair.previous.image, pair.current.image, 1); });
+}
+
 template <OnnxSegmenter::Options (*preset)(const std::string&)>
 void network(benchmark::State& state) {
   try {
@@ -110,6 +119,7 @@ BENCHMARK(endoscope)->Apply(sizes_and_threads);
 BENCHMARK(underwater)->Apply(sizes_and_threads);
 BENCHMARK(dehaze)->Apply(sizes_and_threads);
 BENCHMARK(motion)->Apply(sizes_and_threads);
+BENCHMARK(carry)->Apply(sizes_and_threads);
 BENCHMARK(network<ternausnet16_options>)->Name("ternausnet16")->Apply(networks_at_sizes_and_threads);
 BENCHMARK(network<icnet>)->Name("icnet")->Apply(networks_at_sizes_and_threads);
 BENCHMARK(network<fcn8s_options>)->Name("fcn8s")->Apply(networks_at_sizes_and_threads);

@@ -55,6 +55,8 @@ struct Arguments {
   bool quiet = false;
   bool strict = false;
   long max_frames = -1;
+  int segment_every = 1;
+  std::string mask_carry = "flow";
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
 
@@ -77,10 +79,12 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
-         "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict] [--quiet] --out OUTDIR\n"
+         "       [--segment-every K [--mask-carry flow|hold]] [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict]\n"
+         "       [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
          "--segmenter, --rejector and --backend then override its choices.\n"
          "An unreadable frame is skipped with a warning; --strict makes it an error.\n"
+         "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between.\n"
          "--load-map starts from a map saved by --save-map and maps on from it; with --localize it only tracks\n"
          "against that map (no keyframes added, the file unchanged). --save-map writes the final map.\n"
          "exit code: 0 done, 1 bad input (dataset, settings, model, output directory) or an error during the run\n"
@@ -127,6 +131,8 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--quiet") a.quiet = true;
     else if (arg == "--strict") a.strict = true;
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
+    else if (arg == "--segment-every") a.segment_every = static_cast<int>(count(arg, value(i)));
+    else if (arg == "--mask-carry") a.mask_carry = value(i);
     else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
     else {
       throw UsageError("unknown argument " + arg);
@@ -135,6 +141,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   if (a.dataset.empty()) throw UsageError("--dataset is required");
   if (a.out.empty()) throw UsageError("--out is required");
   if (a.localize && a.load_map.empty()) throw UsageError("--localize needs --load-map FILE");
+  if (a.mask_carry != "flow" && a.mask_carry != "hold") throw UsageError("--mask-carry is flow or hold, got " + a.mask_carry);
   const auto known = [](std::span<const std::string_view> names, std::string_view what) {
     return [names, what](const std::string& v) {
       if (std::find(names.begin(), names.end(), v) == names.end()) {
@@ -380,6 +387,8 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   report["mask_support_radius"] = config.extractor.mask_support_radius;
   report["mask_fill"] = config.extractor.mask_fill;
   report["mask_fill_margin"] = config.extractor.mask_fill_margin;
+  report["segment_every"] = config.segment_every;
+  report["mask_carry"] = a.mask_carry;
   report["frames"] = stats.size();
   report["tracked_frames"] = tracked;
   report["tracked_percent"] = tracked_percent;
@@ -493,6 +502,8 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.deterministic = a.deterministic;
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
+  config.segment_every = a.segment_every;
+  config.mask_carrier.method = a.mask_carry == "hold" ? MaskCarry::Hold : MaskCarry::Flow;
   RuntimeSlam<B> slam(settings.camera, config, std::move(segmenter), std::move(rejector));
   if (!a.load_map.empty()) {
     slam.load_map(a.load_map, a.localize ? LoadedMapUse::Localisation : LoadedMapUse::Continuation);

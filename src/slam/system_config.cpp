@@ -20,6 +20,11 @@ void require(bool ok, const char* name, T value, const char* range) {
 }  // namespace
 
 void SystemConfig::validate() const {
+  require(segment_every >= 1 && segment_every <= 1000, "segment_every", segment_every, "in 1..1000");
+  require(mask_carrier.grow_per_frame >= 0 && std::isfinite(mask_carrier.grow_per_frame),
+          "mask_carrier.grow_per_frame", mask_carrier.grow_per_frame, "finite and >= 0");
+  require(mask_carrier.max_grow >= 0 && mask_carrier.max_grow <= 64, "mask_carrier.max_grow", mask_carrier.max_grow,
+          "in 0..64");
   const TrackerOptions& t = tracker;
   require(t.init_min_keypoints >= 8, "tracker.init_min_keypoints", t.init_min_keypoints, ">= 8");
   require(t.init_min_matches >= 8, "tracker.init_min_matches", t.init_min_matches, ">= 8");

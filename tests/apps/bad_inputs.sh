@@ -64,6 +64,8 @@ case_ localize_alone 2 "--localize needs --load-map FILE" none -- "$slam" --data
 case_ not_a_map 1 "not a maskslam map file (bad magic)" none -- "$slam" --dataset "tum:$work/data" --load-map "$work/text.map"
 case_ no_map_file 1 "cannot open the map file" none -- "$slam" --dataset "tum:$work/data" --load-map "$work/none.map"
 case_ save_map_nowhere 1 "--save-map: no folder to write the map in" none -- "$slam" --dataset "tum:$work/data" --save-map /nonexistent/x.map
+case_ segment_every_zero 1 "segment_every must be in 1..1000, got 0" none -- "$slam" --dataset "tum:$work/data" --segment-every 0
+case_ mask_carry_unknown 2 "--mask-carry is flow or hold, got warp" none -- "$slam" --dataset "tum:$work/data" --mask-carry warp
 # The other programs keep the same codes.
 synth="$bin/maskslam-synth"
 case_ synth_unknown 2 "unknown option --colour" none -- "$synth" --world endoscope --frames 3 --seed 1 --colour red

@@ -8,7 +8,10 @@
 /// mask is also grown by a margin that rises with its age.
 
 #include <opencv2/core.hpp>
-#include <opencv2/video/tracking.hpp>
+
+namespace cv {
+class DISOpticalFlow;
+}
 
 namespace maskslam {
 
@@ -28,6 +31,7 @@ struct MaskCarrierOptions {
 
 class MaskCarrier {
  public:
+  /// InputError for options out of range.
   explicit MaskCarrier(const MaskCarrierOptions& options = {});
 
   /// The mask of `source_image` (CV_8UC1, 0/255, its size) as seen in `image`, `age_frames` frames later.

@@ -96,7 +96,8 @@ class System {
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
         tracker_(map_, camera_, config_, BackendRef(backend_)),
         mapper_(map_, camera_, config_.mapper, BackendRef(backend_)),
-        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_), !config_.deterministic) {
+        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_), !config_.deterministic),
+        carrier_(config_.mask_carrier) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
     loop_closer_.set_correction_callback([this](const Map& map) {
       tracker_.follow_map(map);
@@ -131,7 +132,7 @@ class System {
     OrbExtractor& extractor = tracker_.state() == TrackingState::Initializing ? init_extractor_ : extractor_;
     if (config_.deterministic) {
       auto t = std::chrono::steady_clock::now();
-      mask = segmenter_.segment(input);
+      mask = mask_for(input);
       segmentation_ms = detail::milliseconds_since(t);
       t = std::chrono::steady_clock::now();
       features = extractor.extract(image, extraction_mask(mask));
@@ -139,7 +140,7 @@ class System {
     } else {
       auto segmentation = std::async(std::launch::async, [&] {
         const auto t = std::chrono::steady_clock::now();
-        cv::Mat m = segmenter_.segment(input);
+        cv::Mat m = mask_for(input);
         return std::make_pair(m, detail::milliseconds_since(t));
       });
       auto t = std::chrono::steady_clock::now();
@@ -188,6 +189,8 @@ class System {
       if (worker_error_) std::rethrow_exception(worker_error_);
     }
     result.segmentation_ms = segmentation_ms;
+    result.mask_age_frames = int(frame.index - mask_source_.index);
+    result.mask_age_s = timestamp - mask_source_.timestamp;
     result.extraction_ms = extraction_ms;
     result.map_corrections = map_corrections_;
     result.total_ms = detail::milliseconds_since(start);
@@ -277,6 +280,21 @@ class System {
     return options;
   }
 
+  // The segmenter's mask on every segment_every-th frame, and on the frames between the last one carried to
+  // them. With segment_every 1 the segmenter's mask is all there is, as it was before carrying existed.
+  cv::Mat mask_for(const SegmentationInput& input) {
+    const bool segment_now = config_.segment_every <= 1 || frame_index_ % std::uint64_t(config_.segment_every) == 0 ||
+                             mask_source_.mask.empty();
+    if (segment_now) {
+      cv::Mat mask = segmenter_.segment(input);
+      mask_source_ = {config_.segment_every > 1 ? mask : cv::Mat(),
+                      config_.segment_every > 1 ? input.image.clone() : cv::Mat(), frame_index_, input.timestamp};
+      return mask;
+    }
+    return carrier_.carry(mask_source_.mask, mask_source_.image, input.image,
+                          int(frame_index_ - mask_source_.index));
+  }
+
   cv::Mat extraction_mask(const cv::Mat& mask) const {
     if constexpr (ProvidesExtractionMask<R>) {
       if (config_.extract_with_mask && !mask.empty()) return rejector_.extraction_mask(mask);
@@ -354,6 +372,15 @@ class System {
   LocalMapper mapper_;
   LoopCloser loop_closer_;
   OrbFeatures previous_features_;
+  /// The last mask the segmenter made, the image and frame it was made on (segment_every > 1 keeps them).
+  struct MaskSource {
+    cv::Mat mask;
+    cv::Mat image;
+    std::uint64_t index = 0;
+    double timestamp = 0.0;
+  };
+  MaskSource mask_source_;
+  MaskCarrier carrier_;
   std::optional<double> previous_timestamp_;
   std::uint64_t frame_index_ = 0;
   bool finished_ = false;

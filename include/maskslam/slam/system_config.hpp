@@ -4,6 +4,7 @@
 
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/triangulation.hpp"
+#include "maskslam/segment/mask_carrier.hpp"
 
 namespace maskslam {
 
@@ -134,6 +135,12 @@ struct SystemConfig {
   /// Either way, outside deterministic mode the pyramid and FAST detection run beside segmentation and only
   /// the mask-dependent rest waits for the mask.
   bool extract_with_mask = true;
+  /// Run the segmenter on every k-th frame only (1..1000; 1: every frame); the frames between take the last
+  /// mask carried to them (`mask_carrier`), so a segmenter k times slower than the camera keeps up. The
+  /// choice of frames follows the frame index, so a deterministic run repeats bit for bit.
+  int segment_every = 1;
+  /// How a mask is carried to the frames after the one it was computed on (segment/mask_carrier.hpp).
+  MaskCarrierOptions mask_carrier;
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order, on the caller's thread (with CeresBackend at its default one thread). OpenCV's worker pool is
   /// the process's: cv::setNumThreads(1) keeps OpenCV's functions on that thread too, as the SLAM programs'

@@ -46,6 +46,10 @@ struct TrackResult {
   /// Relocalisation had failed for TrackerOptions::new_map_after_lost_seconds: the map was set aside at
   /// this frame (System::set_aside_maps()) and a new one is initialised from the next frames.
   bool new_map = false;
+  /// Frames and seconds since the image the frame's mask was computed on: 0 when the segmenter ran on this
+  /// frame, more when the mask was carried (SystemConfig::segment_every).
+  int mask_age_frames = 0;
+  double mask_age_s = 0.0;
   /// The keyframe the frame became, when new_keyframe.
   std::optional<KeyFrameId> keyframe;
   /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was
