@@ -2,6 +2,7 @@
 #include <string>
 
 #include "../support/input_error.hpp"
+#include "../support/small_worlds.hpp"
 #include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/presets.hpp"
@@ -107,12 +108,7 @@ TEST_CASE("Each preset's names make exactly the policy types it declares", "[app
 
 TEST_CASE("A System of registry policies tracks exactly as the System of the same policies as types",
           "[app][registry]") {
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = 60;
-  options.moving_objects = true;
-  const World world = make_world("endoscope", options);
+  const World world = make_world("endoscope", test_support::small_world(60, true));
   SystemConfig config = EndoscopePreset::config();
   config.deterministic = true;
   config.fps = world.options().fps;

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/eval/ate.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
@@ -30,10 +31,7 @@ struct Outcome {
 };
 
 Outcome run(const World& world, int segment_every) {
-  SystemConfig config;
-  config.deterministic = true;
-  config.fps = world.options().fps;
-  config.extractor.n_features = 600;
+  SystemConfig config = test_support::deterministic_config(world);
   config.segment_every = segment_every;
   Outcome outcome;
   System<CountingSegmenter, MaskRejector, CeresBackend> slam(world.camera(), config,
@@ -54,12 +52,7 @@ Outcome run(const World& world, int segment_every) {
 TEST_CASE("A segmenter run on every third frame: the masks between are carried, their age reported, and the run "
           "repeats bit for bit",
           "[system][carrier]") {
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = 120;
-  options.seed = 5;
-  const World world = make_world("endoscope", options);
+  const World world = make_world("endoscope", test_support::small_world(120, true, 5));
   const Outcome every = run(world, 1);
   const Outcome third = run(world, 3);
   const Outcome again = run(world, 3);

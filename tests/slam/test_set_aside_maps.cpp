@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/eval/ate.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
@@ -21,18 +22,9 @@ struct Outcome {
 // 80 frames of one endoscope world, then 150 of another (other tissue, other path) on the same clock: the
 // first map can never be found again, as when a real camera is carried to a place it never saw.
 Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth, Trajectory& second_truth) {
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = 150;
-  options.moving_objects = false;
-  const World first = make_world("endoscope", options);
-  options.seed = 2;
-  const World second = make_world("endoscope", options);
-  SystemConfig config;
-  config.deterministic = true;
-  config.fps = options.fps;
-  config.extractor.n_features = 600;
+  const World first = make_world("endoscope", test_support::small_world(150, false, 1));
+  const World second = make_world("endoscope", test_support::small_world(150, false, 2));
+  SystemConfig config = test_support::deterministic_config(first);
   config.tracker.new_map_after_lost_seconds = new_map_after_lost_seconds;
   System<GroundTruthMasks, MaskRejector, CeresBackend> slam(first.camera(), config);
   Outcome outcome;

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../support/process_threads.hpp"
+#include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/error.hpp"
@@ -34,21 +35,8 @@ struct RunSummary {
   Trajectory keyframes;
 };
 
-WorldOptions small_world(int frames, bool moving) {
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = frames;
-  options.moving_objects = moving;
-  return options;
-}
-
-SystemConfig deterministic_config(const World& world, int n_features = 600, SystemConfig config = {}) {
-  config.deterministic = true;
-  config.fps = world.options().fps;
-  config.extractor.n_features = n_features;
-  return config;
-}
+using test_support::deterministic_config;
+using test_support::small_world;
 
 // With `masks_from`, the images are `options`' world's and the masks that world's: run on a static world
 // with a dynamic world's masks, that is the dynamic world's twin (the same scene with nothing moving).

@@ -2,6 +2,7 @@
 #include <future>
 #include <vector>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/place/vocabulary.hpp"
@@ -16,16 +17,9 @@ TEST_CASE("A frame becomes a keyframe under the lock it was tracked with, so no 
           "[tracker]") {
   // The mapper thread's loop correction takes the map lock; were it free between tracking a frame and
   // inserting its keyframe, the keyframe would keep the pose from before the correction.
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = 40;
-  options.moving_objects = false;
+  const WorldOptions options = test_support::small_world(40, false);
   const World world = make_world("endoscope", options);
-  SystemConfig config;
-  config.deterministic = true;
-  config.fps = options.fps;
-  config.extractor.n_features = 600;
+  const SystemConfig config = test_support::deterministic_config(world);
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());
   Map map(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary);
   CeresBackend backend;
