@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <map>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/place/keyframe_database.hpp"
 #include "maskslam/sim/world.hpp"
@@ -137,12 +138,7 @@ TEST_CASE("Along a synthetic path the database proposes the keyframes of the pla
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());
   const OrbExtractor extractor;
   for (const char* kind : {"endoscope", "driving", "underwater"}) {
-    WorldOptions options;
-    options.seed = 5;
-    options.frames = 400;
-    options.width = 320;
-    options.height = 240;
-    const World world = make_world(kind, options);
+    const World world = make_world(kind, test_support::small_world(400, true, 5));
     // A keyframe every 10 frames, queried with the frames halfway between: the right place is one of the
     // four keyframes within 15 frames (most misses name the keyframe 15 frames away, which still overlaps).
     KeyframeDatabase database;

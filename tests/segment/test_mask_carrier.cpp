@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <string>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/segmentation_metrics.hpp"
 #include "maskslam/segment/mask_carrier.hpp"
@@ -31,12 +32,7 @@ double carried_iou(const World& world, MaskCarry method, int age) {
 TEST_CASE("A mask carried by the image's flow follows the moving objects better than the mask held still",
           "[segment][carrier]") {
   for (const std::string kind : {"endoscope", "driving", "underwater"}) {
-    WorldOptions options;
-    options.width = 320;
-    options.height = 240;
-    options.frames = 45;
-    options.seed = 3;
-    const World world = make_world(kind, options);
+    const World world = make_world(kind, test_support::small_world(45, true, 3));
     const double held = carried_iou(world, MaskCarry::Hold, 5);
     const double flowed = carried_iou(world, MaskCarry::Flow, 5);
     INFO(kind << ": IoU five frames on, held " << held << ", carried by flow " << flowed);
