@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -32,6 +33,7 @@
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
+#include "maskslam/segment/delayed_segmenter.hpp"
 #include "run_outputs.hpp"
 
 namespace maskslam {
@@ -57,6 +59,8 @@ struct Arguments {
   long max_frames = -1;
   int segment_every = 1;
   std::string mask_carry = "flow";
+  bool asynchronous_segmentation = false;
+  long segmenter_delay_ms = 0;
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
 
@@ -79,12 +83,15 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
-         "       [--segment-every K [--mask-carry flow|hold]] [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict]\n"
+         "       [--segmentation sync|async] [--segmenter-delay MS] [--segment-every K [--mask-carry flow|hold]]\n"
+         "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict]\n"
          "       [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
          "--segmenter, --rejector and --backend then override its choices.\n"
          "An unreadable frame is skipped with a warning; --strict makes it an error.\n"
-         "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between.\n"
+         "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between;\n"
+         "--segmentation async runs it on its own thread, each frame taking the newest mask carried to it.\n"
+         "--segmenter-delay MS makes the segmenter take MS milliseconds a frame (to try a slow network's cost).\n"
          "--load-map starts from a map saved by --save-map and maps on from it; with --localize it only tracks\n"
          "against that map (no keyframes added, the file unchanged). --save-map writes the final map.\n"
          "exit code: 0 done, 1 bad input (dataset, settings, model, output directory) or an error during the run\n"
@@ -133,6 +140,11 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
     else if (arg == "--segment-every") a.segment_every = static_cast<int>(count(arg, value(i)));
     else if (arg == "--mask-carry") a.mask_carry = value(i);
+    else if (arg == "--segmentation") {
+      const std::string mode = value(i);
+      if (mode != "sync" && mode != "async") throw UsageError("--segmentation is sync or async, got " + mode);
+      a.asynchronous_segmentation = mode == "async";
+    } else if (arg == "--segmenter-delay") a.segmenter_delay_ms = count(arg, value(i));
     else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
     else {
       throw UsageError("unknown argument " + arg);
@@ -389,6 +401,8 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   report["mask_fill_margin"] = config.extractor.mask_fill_margin;
   report["segment_every"] = config.segment_every;
   report["mask_carry"] = a.mask_carry;
+  report["segmentation"] = a.asynchronous_segmentation ? "async" : "sync";
+  report["segmenter_delay_ms"] = a.segmenter_delay_ms;
   report["frames"] = stats.size();
   report["tracked_frames"] = tracked;
   report["tracked_percent"] = tracked_percent;
@@ -503,6 +517,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;
   config.segment_every = a.segment_every;
+  config.asynchronous_segmentation = a.asynchronous_segmentation;
   config.mask_carrier.method = a.mask_carry == "hold" ? MaskCarry::Hold : MaskCarry::Flow;
   RuntimeSlam<B> slam(settings.camera, config, std::move(segmenter), std::move(rejector));
   if (!a.load_map.empty()) {
@@ -576,6 +591,10 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
   try {
     // The policies first: a model that does not load or a dilation out of range leaves no outputs behind.
     AnySegmenter segmenter = make_segmenter(arguments.segmenter, arguments.model);
+    if (arguments.segmenter_delay_ms > 0) {
+      segmenter = AnySegmenter(
+          DelayedSegmenter<AnySegmenter>(std::move(segmenter), std::chrono::milliseconds(arguments.segmenter_delay_ms)));
+    }
     AnyRejector rejector = make_rejector(arguments.rejector, {.dilation_radius = arguments.mask_dilation});
     // Checked before the first frame, and cleared of an earlier run's files.
     app::RunOutputs outputs(arguments.out);

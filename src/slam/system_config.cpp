@@ -21,6 +21,9 @@ void require(bool ok, const char* name, T value, const char* range) {
 
 void SystemConfig::validate() const {
   require(segment_every >= 1 && segment_every <= 1000, "segment_every", segment_every, "in 1..1000");
+  if (asynchronous_segmentation && (deterministic || segment_every != 1)) {
+    throw InputError("SystemConfig: asynchronous_segmentation needs deterministic off and segment_every 1");
+  }
   require(mask_carrier.grow_per_frame >= 0 && std::isfinite(mask_carrier.grow_per_frame),
           "mask_carrier.grow_per_frame", mask_carrier.grow_per_frame, "finite and >= 0");
   require(mask_carrier.max_grow >= 0 && mask_carrier.max_grow <= 64, "mask_carrier.max_grow", mask_carrier.max_grow,

@@ -25,6 +25,7 @@
 #include <deque>
 #include <exception>
 #include <future>
+#include <memory>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -47,6 +48,7 @@
 #include "maskslam/slam/loop_closer.hpp"
 #include "maskslam/slam/map.hpp"
 #include "maskslam/slam/map_file.hpp"
+#include "maskslam/slam/segmentation_worker.hpp"
 #include "maskslam/slam/system_config.hpp"
 #include "maskslam/slam/track_result.hpp"
 #include "maskslam/slam/tracker.hpp"
@@ -104,11 +106,15 @@ class System {
       ++map_corrections_;
     });
     if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
+    if (config_.asynchronous_segmentation) segmentation_ = std::make_unique<detail::SegmentationWorker<S>>(segmenter_);
   }
 
   System(const System&) = delete;
   System& operator=(const System&) = delete;
-  ~System() { stop_mapper(); }
+  ~System() {
+    stop_mapper();
+    segmentation_.reset();
+  }
 
   /// Tracks one image (CV_8UC1 or CV_8UC3 BGR, of the camera's size; timestamps in seconds, increasing).
   /// `ground_truth_mask` is what GroundTruthMasks hands on. Throws InputError for an image or timestamp
@@ -283,6 +289,13 @@ class System {
   // The segmenter's mask on every segment_every-th frame, and on the frames between the last one carried to
   // them. With segment_every 1 the segmenter's mask is all there is, as it was before carrying existed.
   cv::Mat mask_for(const SegmentationInput& input) {
+    if (segmentation_) {
+      typename detail::SegmentationWorker<S>::Mask newest = segmentation_->submit(input, frame_index_);
+      mask_source_.index = newest.index;
+      mask_source_.timestamp = newest.timestamp;
+      const int age = int(frame_index_ - newest.index);
+      return age == 0 ? newest.mask : carrier_.carry(newest.mask, newest.image, input.image, age);
+    }
     const bool segment_now = config_.segment_every <= 1 || frame_index_ % std::uint64_t(config_.segment_every) == 0 ||
                              mask_source_.mask.empty();
     if (segment_now) {
@@ -381,6 +394,8 @@ class System {
   };
   MaskSource mask_source_;
   MaskCarrier carrier_;
+  /// The segmenter's own thread, with asynchronous_segmentation; stopped before the segmenter goes.
+  std::unique_ptr<detail::SegmentationWorker<S>> segmentation_;
   std::optional<double> previous_timestamp_;
   std::uint64_t frame_index_ = 0;
   bool finished_ = false;

@@ -141,6 +141,10 @@ struct SystemConfig {
   int segment_every = 1;
   /// How a mask is carried to the frames after the one it was computed on (segment/mask_carrier.hpp).
   MaskCarrierOptions mask_carrier;
+  /// The segmenter runs on a thread of its own, always on the newest frame, and tracking never waits for it:
+  /// each frame takes the newest mask there is, carried to it (only the first frame waits for its mask).
+  /// Needs `deterministic` off and `segment_every` 1; the masks then depend on the timing, runs do not repeat.
+  bool asynchronous_segmentation = false;
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order, on the caller's thread (with CeresBackend at its default one thread). OpenCV's worker pool is
   /// the process's: cv::setNumThreads(1) keeps OpenCV's functions on that thread too, as the SLAM programs'
