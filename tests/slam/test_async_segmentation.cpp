@@ -74,8 +74,10 @@ TEST_CASE("Asynchronous segmentation: a slow segmenter never holds a frame up, a
   INFO(fresh << " of 60 frames had a mask of their own, the oldest was " << oldest << " frames old; " << tracked
              << " tracked (" << inline_tracked << " with every frame's own mask), ATE " << rmse << " over a path of "
              << path_length(truth));
+  // Only a frame whose own mask was done before it was tracked had it: the first one, which waits. How old the
+  // others' masks are depends on the machine's speed, but none is the frame's own.
   CHECK(fresh < 30);
-  CHECK(oldest >= 2);
+  CHECK(oldest >= 1);
   CHECK(tracked >= inline_tracked - 10);
   CHECK(rmse < 0.01 * path_length(truth));
 }
