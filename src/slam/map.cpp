@@ -375,8 +375,14 @@ int Map::carry_along_correction(const std::map<KeyFrameId, SE3d>& before, KeyFra
 
 namespace {
 
+// Beyond this a map's geometry is no longer arithmetic the core can do (distances overflow to infinity
+// and their logarithms to values no integer holds), whatever the map's units.
+constexpr double kMaxCoordinate = 1e9;
+
+bool bounded(const Eigen::Vector3d& v) { return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxCoordinate; }
+
 bool finite_pose(const SE3d& T) {
-  return T.quaternion().coeffs().allFinite() && T.translation().allFinite() &&
+  return T.quaternion().coeffs().allFinite() && bounded(T.translation()) &&
          std::abs(T.quaternion().norm() - 1.0) < 1e-6;
 }
 
@@ -404,8 +410,11 @@ void Map::restore(std::vector<KeyFrame> keyframes, std::vector<MapPoint> points,
       fail(name + ": pose, timestamp or scale not finite");
     }
     for (const cv::KeyPoint& kp : keyframe.keypoints) {
-      if (kp.octave < 0 || kp.octave >= n_levels_ || !std::isfinite(kp.pt.x) || !std::isfinite(kp.pt.y)) {
-        fail(name + ": a keypoint has octave " + std::to_string(kp.octave) + " or a position that is not finite");
+      if (kp.octave < 0 || kp.octave >= n_levels_ || !std::isfinite(kp.pt.x) || !std::isfinite(kp.pt.y) ||
+          !(kp.size > 0) || !std::isfinite(kp.size) || !(kp.angle >= 0 && kp.angle <= 360) ||
+          !std::isfinite(kp.response)) {
+        fail(name + ": a keypoint has octave " + std::to_string(kp.octave) +
+             ", or a position, size, angle (0..360) or response out of range");
       }
     }
     for (const Eigen::Vector2d& u : keyframe.undistorted) {
@@ -417,9 +426,9 @@ void Map::restore(std::vector<KeyFrame> keyframes, std::vector<MapPoint> points,
   for (MapPoint& point : points) {
     const std::string name = "point " + std::to_string(point.id);
     if (point.id >= next_point) fail(name + " is not below the next point id");
-    if (!point.position_world.allFinite() || !point.normal.allFinite() || !std::isfinite(point.min_distance) ||
-        !std::isfinite(point.max_distance)) {
-      fail(name + ": position, normal or distances not finite");
+    if (!bounded(point.position_world) || !point.normal.allFinite() || !(point.min_distance >= 0) ||
+        !(point.max_distance >= point.min_distance) || !(point.max_distance <= kMaxCoordinate)) {
+      fail(name + ": position, normal or distances out of range");
     }
     if (point.descriptor.type() != CV_8U || point.descriptor.rows != 1 || point.descriptor.cols != kOrbDescriptorBytes) {
       fail(name + ": descriptor is not 32 bytes");
