@@ -57,7 +57,7 @@ cv::Mat MaskCarrier::carry(const cv::Mat& mask, const cv::Mat& source_image, con
   } else {
     carried = mask.clone();
   }
-  const int grow = std::min(options_.max_grow, int(std::lround(options_.grow_per_frame * age_frames)));
+  const int grow = int(std::lround(std::min(double(options_.max_grow), options_.grow_per_frame * age_frames)));
   if (grow > 0) {
     cv::dilate(carried, carried, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * grow + 1, 2 * grow + 1}));
   }
