@@ -7,7 +7,6 @@
 #include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <system_error>
 
 #include "maskslam/error.hpp"
@@ -77,11 +76,18 @@ RunOutputs::RunOutputs(fs::path directory) : directory_(std::move(directory)) {
     fs::remove(temporary_path(directory_, name), error);
   }
   // The per-map trajectories of a run that set maps aside (trajectory_map0.txt, keyframes_map1.txt, ...).
-  static const std::regex per_map(R"((trajectory|keyframes)_map[0-9]+\.txt)");
-  for (const fs::directory_entry& entry : fs::directory_iterator(directory_, error)) {
-    if (entry.is_regular_file(error) && std::regex_match(entry.path().filename().string(), per_map)) {
-      fs::remove(entry.path(), error);
+  const auto per_map = [](const std::string& name) {
+    for (const std::string prefix : {"trajectory_map", "keyframes_map"}) {
+      if (!name.starts_with(prefix) || !name.ends_with(".txt")) continue;
+      const std::string number = name.substr(prefix.size(), name.size() - prefix.size() - 4);
+      if (!number.empty() && std::all_of(number.begin(), number.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        return true;
+      }
     }
+    return false;
+  };
+  for (const fs::directory_entry& entry : fs::directory_iterator(directory_, error)) {
+    if (entry.is_regular_file(error) && per_map(entry.path().filename().string())) fs::remove(entry.path(), error);
   }
   frame_log_ = open_stream(directory_ / "frames.csv");
   frame_log_ << kFrameLogHeader << std::setprecision(9);
