@@ -194,4 +194,8 @@ assert lines == [m["tracked_frames"] for m in maps], (lines, maps)
 main = max(range(2), key=lambda k: (maps[k]["tracked_frames"], k))
 assert r["main_map"] == main, (r["main_map"], maps)
 PY
+# A later run in the same folder removes those per-map files with the rest of the earlier run's outputs.
+"$bin/endoscope_slam" --dataset "tum:$work/data" --deterministic --quiet --max-frames 5 --out "$work/run_carried" \
+  > /dev/null 2>&1 || true
+[ ! -e "$work/run_carried/trajectory_map0.txt" ] || fail "an earlier run's trajectory_map0.txt was left"
 echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete, a saved map localised in, a lost map set aside"
