@@ -95,6 +95,10 @@ install(TARGETS maskslam maskslam_sim maskslam_app EXPORT maskslamTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/maskslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The networks and the vocabulary, found there once the source tree is gone (src/model_files.cpp).
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/maskslam/models)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/model_files.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MASKSLAM_INSTALLED_MODEL_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/maskslam/models\"")
 install(EXPORT maskslamTargets NAMESPACE maskslam:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)
 configure_package_config_file(cmake/maskslamConfig.cmake.in ${PROJECT_BINARY_DIR}/maskslamConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)

@@ -23,7 +23,13 @@ std::filesystem::path built_in_model_directory() {
 std::filesystem::path model_directory() {
   const char* override_directory = std::getenv("MASKSLAM_MODEL_DIR");
   if (override_directory != nullptr && *override_directory != '\0') return override_directory;
-  return built_in_model_directory();
+  const std::filesystem::path built_in = built_in_model_directory();
+#ifdef MASKSLAM_INSTALLED_MODEL_DIR
+  // The source tree first, so that a developer's build reads the models it is changing.
+  std::error_code error;
+  if (!std::filesystem::is_directory(built_in, error)) return std::filesystem::path(MASKSLAM_INSTALLED_MODEL_DIR);
+#endif
+  return built_in;
 }
 
 std::string default_model_path(const std::string& file_name) {

@@ -7,8 +7,9 @@
 
 namespace maskslam {
 
-/// Where default models are looked up: $MASKSLAM_MODEL_DIR when set and non-empty, else the directory the
-/// library was built with (the source tree's models/).
+/// Where default models are looked up: $MASKSLAM_MODEL_DIR when set and non-empty, else the source tree's
+/// models/ the library was built from while it exists, else where `cmake --install` put them
+/// (<prefix>/share/maskslam/models, the prefix configured at build time).
 std::filesystem::path model_directory();
 
 /// model_directory() / file_name; InputError naming the path and the two ways to point elsewhere

@@ -14,7 +14,13 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(rc)
   message(FATAL_ERROR "building the consumer failed (${rc})")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+# The models are installed, and the program runs on those (the prefix is not the configured one, so it is named).
+set(models ${WORK_DIR}/prefix/share/maskslam/models)
+if(NOT EXISTS ${models}/orb_vocabulary.bin)
+  message(FATAL_ERROR "the install put no orb_vocabulary.bin in ${models}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E env MASKSLAM_MODEL_DIR=${models} ${WORK_DIR}/build/consumer
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 message(STATUS "${out}")
 if(rc)
   message(FATAL_ERROR "the consumer failed (${rc})")
