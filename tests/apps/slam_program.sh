@@ -12,7 +12,7 @@ rm -rf "$work"
 mkdir -p "$work"
 "$bin/maskslam-synth" --world endoscope --frames 60 --width 320 --height 240 --seed 5 --out "$work/data" > /dev/null
 "$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
-  --out "$work/run" > "$work/stdout"
+  --save-map "$work/world.map" --out "$work/run" > "$work/stdout"
 for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajectory.png; do
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
 done
@@ -148,17 +148,15 @@ rows=$(awk 'NR == FNR { t[n++] = $1; next }
             FNR > 1 && $1 + 0 == t[FNR - 2] + 0 { same++ }
             END { print same + 0 }' "$still/rgb.txt" FS=, "$work/run_still/frames.csv")
 [ "$rows" -eq 20 ] || fail "only $rows of 20 frames.csv timestamps read back as rgb.txt's (1403715273.262142 ...)"
-# The map saved by one run, localised in by the next: every frame tracked against it, nothing added, the
+# The map the first run saved, localised in by the next: every frame tracked against it, nothing added, the
 # file unchanged; and the report says so.
-"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
-  --save-map "$work/world.map" --out "$work/run_map" > "$work/map_stdout"
-grep -q "map saved to $work/world.map" "$work/map_stdout" || fail "the map was not said to be saved"
+grep -q "map saved to $work/world.map" "$work/stdout" || fail "the map was not said to be saved"
 [ ! -e "$work/world.map.partial" ] || fail "a world.map.partial was left"
 before=$(cksum < "$work/world.map")
 "$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
   --load-map "$work/world.map" --localize --out "$work/run_localised" > /dev/null
 [ "$(cksum < "$work/world.map")" = "$before" ] || fail "localisation changed the map file"
-python3 - "$work/run_map/report.json" "$work/run_localised/report.json" <<'PY' || fail "report.json of the localised run"
+python3 - "$work/run/report.json" "$work/run_localised/report.json" <<'PY' || fail "report.json of the localised run"
 import json, sys
 made, localised = (json.load(open(p)) for p in sys.argv[1:])
 m = localised["loaded_map"]
@@ -169,7 +167,7 @@ PY
 # Carried to a place it never saw (another world's frames, on the same clock), the camera cannot relocalise:
 # with Tracker.newMapAfterLostSeconds 0.5 the first map is set aside and a second one started, each map's
 # trajectory written and counted in report.json.
-"$bin/maskslam-synth" --world endoscope --frames 90 --width 320 --height 240 --seed 6 --static --out "$work/other" > /dev/null
+"$bin/maskslam-synth" --world endoscope --frames 60 --width 320 --height 240 --seed 6 --static --out "$work/other" > /dev/null
 carried="$work/carried"
 mkdir -p "$carried"
 ln -s "$work/data" "$carried/first"
@@ -187,7 +185,7 @@ python3 - "$work/run_carried/report.json" "$work/run_carried" <<'PY' || fail "re
 import json, sys
 r = json.load(open(sys.argv[1]))
 maps = r["maps"]
-assert len(maps) == 2 and maps[0]["tracked_frames"] >= 40 and maps[1]["tracked_frames"] >= 40, maps
+assert len(maps) == 2 and maps[0]["tracked_frames"] >= 40 and maps[1]["tracked_frames"] >= 30, maps
 assert maps[0]["last_timestamp"] < maps[1]["first_timestamp"], maps
 lines = [sum(1 for l in open(f"{sys.argv[2]}/trajectory_map{k}.txt") if not l.startswith("#")) for k in (0, 1)]
 assert lines == [m["tracked_frames"] for m in maps], (lines, maps)

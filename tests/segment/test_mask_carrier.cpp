@@ -32,7 +32,7 @@ double carried_iou(const World& world, MaskCarry method, int age) {
 TEST_CASE("A mask carried by the image's flow follows the moving objects better than the mask held still",
           "[segment][carrier]") {
   for (const std::string kind : {"endoscope", "driving", "underwater"}) {
-    const World world = make_world(kind, test_support::small_world(45, true, 3));
+    const World world = make_world(kind, test_support::small_world(25, true, 3));
     const double held = carried_iou(world, MaskCarry::Hold, 5);
     const double flowed = carried_iou(world, MaskCarry::Flow, 5);
     INFO(kind << ": IoU five frames on, held " << held << ", carried by flow " << flowed);

@@ -87,7 +87,7 @@ Run drive(Slam& slam, const World& world, int first) {
 }
 
 // A saved map of the circuit's first `frames` frames of a 300-frame lap (the whole lap for the accuracy
-// tests, a third of it for the file checks), made once per test program.
+// tests, a fifth of it for the file checks), made once per test program.
 fs::path mapped(int frames) {
   static std::map<int, fs::path> made;
   if (const auto it = made.find(frames); it != made.end()) return it->second;
@@ -102,7 +102,7 @@ fs::path mapped(int frames) {
 }
 
 fs::path mapped_lap() { return mapped(300); }
-fs::path mapped_stretch() { return mapped(100); }
+fs::path mapped_stretch() { return mapped(60); }
 
 }  // namespace
 

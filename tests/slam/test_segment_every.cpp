@@ -52,18 +52,25 @@ Outcome run(const World& world, int segment_every) {
 TEST_CASE("A segmenter run on every third frame: the masks between are carried, their age reported, and the run "
           "repeats bit for bit",
           "[system][carrier]") {
-  const World world = make_world("endoscope", test_support::small_world(120, true, 5));
-  const Outcome every = run(world, 1);
+  const World world = make_world("endoscope", test_support::small_world(45, true, 5));
   const Outcome third = run(world, 3);
   const Outcome again = run(world, 3);
-  CHECK(every.calls == 120);
-  CHECK(third.calls == 40);
+  CHECK(third.calls == 15);
   for (std::size_t i = 0; i < third.ages.size(); ++i) CHECK(third.ages[i] == int(i % 3));
-  for (int age : every.ages) CHECK(age == 0);
   REQUIRE(third.trajectory.size() == again.trajectory.size());
+  REQUIRE(third.trajectory.size() >= 30);
   for (std::size_t i = 0; i < third.trajectory.size(); ++i) {
     CHECK(third.trajectory[i].T_world_camera.translation() == again.trajectory[i].T_world_camera.translation());
   }
+}
+
+TEST_CASE("Masks on every third frame, carried between, track as far and as well as a mask on every frame",
+          "[system][carrier][accuracy]") {
+  const World world = make_world("endoscope", test_support::small_world(120, true, 5));
+  const Outcome every = run(world, 1);
+  const Outcome third = run(world, 3);
+  CHECK(every.calls == 120);
+  for (int age : every.ages) CHECK(age == 0);
   const double every_rmse = compute_ate(world.trajectory(), every.trajectory).error.rmse;
   const double third_rmse = compute_ate(world.trajectory(), third.trajectory).error.rmse;
   INFO("every frame: " << every.tracked << " tracked, ATE " << every_rmse << "; every third: " << third.tracked

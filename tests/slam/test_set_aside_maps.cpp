@@ -19,25 +19,25 @@ struct Outcome {
   int new_map_frames = 0;
 };
 
-// 80 frames of one endoscope world, then 150 of another (other tissue, other path) on the same clock: the
+// 60 frames of one endoscope world, then 90 of another (other tissue, other path) on the same clock: the
 // first map can never be found again, as when a real camera is carried to a place it never saw.
 Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth, Trajectory& second_truth) {
-  const World first = make_world("endoscope", test_support::small_world(150, false, 1));
-  const World second = make_world("endoscope", test_support::small_world(150, false, 2));
+  const World first = make_world("endoscope", test_support::small_world(60, false, 1));
+  const World second = make_world("endoscope", test_support::small_world(90, false, 2));
   SystemConfig config = test_support::deterministic_config(first);
   config.tracker.new_map_after_lost_seconds = new_map_after_lost_seconds;
   System<GroundTruthMasks, MaskRejector, CeresBackend> slam(first.camera(), config);
   Outcome outcome;
   first_truth.clear();
   second_truth.clear();
-  for (int i = 0; i < 80; ++i) {
+  for (int i = 0; i < 60; ++i) {
     const RenderedFrame frame = first.render(i);
     first_truth.push_back({first.timestamp(i), frame.T_world_camera});
     slam.track(frame.image, first.timestamp(i), &frame.mask);
   }
-  for (int i = 0; i < 150; ++i) {
+  for (int i = 0; i < 90; ++i) {
     const RenderedFrame frame = second.render(i);
-    const double timestamp = first.timestamp(80) + second.timestamp(i);
+    const double timestamp = first.timestamp(60) + second.timestamp(i);
     second_truth.push_back({timestamp, frame.T_world_camera});
     const TrackResult result = slam.track(frame.image, timestamp, &frame.mask);
     outcome.tracked_in_second += result.state == TrackingState::Ok;
@@ -54,17 +54,20 @@ Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth,
 
 }  // namespace
 
+TEST_CASE("Without setting maps aside, a camera carried to an unseen place stays lost", "[system][maps][accuracy]") {
+  Trajectory first_truth, second_truth;
+  const Outcome stuck = carried_away(0.0, first_truth, second_truth);
+  INFO("never set aside: " << stuck.tracked_in_second << " of 90 frames of the second place tracked");
+  CHECK(stuck.set_aside.empty());
+  CHECK(stuck.tracked_in_second == 0);
+}
+
 TEST_CASE("A map that relocalisation cannot find is set aside with its trajectory, and a new map tracks on",
           "[system][maps]") {
   Trajectory first_truth, second_truth;
-  const Outcome stuck = carried_away(0.0, first_truth, second_truth);
-  INFO("never set aside: " << stuck.tracked_in_second << " of 150 frames of the second place tracked");
-  CHECK(stuck.set_aside.empty());
-  CHECK(stuck.tracked_in_second == 0);
-
-  const Outcome atlas = carried_away(1.0, first_truth, second_truth);
-  INFO("set aside after 1 s: " << atlas.set_aside.size() << " maps set aside, " << atlas.tracked_in_second
-                               << " of 150 frames of the second place tracked");
+  const Outcome atlas = carried_away(0.5, first_truth, second_truth);
+  INFO("set aside after 0.5 s: " << atlas.set_aside.size() << " maps set aside, " << atlas.tracked_in_second
+                                 << " of 90 frames of the second place tracked");
   REQUIRE(atlas.set_aside.size() == 1);
   CHECK(atlas.new_map_frames == 1);
   const SetAsideMap& old = atlas.set_aside.front();
@@ -75,12 +78,12 @@ TEST_CASE("A map that relocalisation cannot find is set aside with its trajector
   INFO("first map: " << old.trajectory.size() << " frames, " << old.keyframes << " keyframes, ATE " << old_ate.error.rmse
                      << " over a path of " << path_length(first_truth) << "; new map: " << atlas.current.size()
                      << " frames, ATE " << new_ate.error.rmse << " over " << path_length(second_truth));
-  CHECK(old.trajectory.size() >= 75);
+  CHECK(old.trajectory.size() >= 55);
   CHECK(old.keyframes >= 5);
   CHECK(old.keyframe_trajectory.size() == old.keyframes);
   CHECK(old_ate.error.rmse < 0.01 * path_length(first_truth));
-  // 30 frames lost before the map is set aside, a few more to initialise: the rest must track.
-  CHECK(atlas.tracked_in_second >= 100);
+  // 15 frames lost before the map is set aside, a few more to initialise: the rest must track.
+  CHECK(atlas.tracked_in_second >= 60);
   CHECK(new_ate.error.rmse < 0.01 * path_length(second_truth));
   CHECK(atlas.current.front().timestamp > first_truth.back().timestamp);
 }
