@@ -298,14 +298,12 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
     outputs.commit_file("keyframes_map" + id + ".txt",
                         [&](const std::string& path) { write_tum_trajectory(path, maps[k].keyframe_trajectory); });
   }
+  const std::size_t keyframe_count = maps.back().keyframes;
+  const std::size_t point_count = maps.back().points;
   // Written early on a signal, the mapper thread still runs: the map is read under its lock.
-  std::size_t keyframe_count = 0;
-  std::size_t point_count = 0;
   std::vector<LoopClosure> loops;
   {
     std::lock_guard lock(slam.map().mutex());
-    keyframe_count = slam.map().keyframe_count();
-    point_count = slam.map().point_count();
     loops = slam.loop_closer().closures();
     outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
   }

@@ -479,6 +479,15 @@ void Map::restore(std::vector<KeyFrame> keyframes, std::vector<MapPoint> points,
   next_point_id_ = next_point;
 }
 
+Trajectory Map::keyframe_trajectory() const {
+  Trajectory trajectory;
+  trajectory.reserve(keyframes_.size());
+  for (const auto& [id, keyframe] : keyframes_) {
+    trajectory.push_back({keyframe.timestamp, keyframe.T_camera_world.inverse()});
+  }
+  return trajectory;
+}
+
 void Map::clear() {
   // Ids keep counting, so an id held from before the reset can never name a new keyframe or point.
   keyframes_.clear();

@@ -130,11 +130,6 @@ PinholeCamera get_camera(Reader& in) {
   return c;
 }
 
-bool same_camera(const PinholeCamera& a, const PinholeCamera& b) {
-  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
-         a.cy == b.cy && a.k1 == b.k1 && a.k2 == b.k2 && a.p1 == b.p1 && a.p2 == b.p2 && a.k3 == b.k3;
-}
-
 std::string describe(const PinholeCamera& c) {
   return std::to_string(c.width) + "x" + std::to_string(c.height) + " fx " + std::to_string(c.fx) + " fy " +
          std::to_string(c.fy) + " cx " + std::to_string(c.cx) + " cy " + std::to_string(c.cy);
@@ -324,7 +319,7 @@ MapFileExtras decode_map(const std::string& bytes, Map& map, const PinholeCamera
   Reader in(bytes, kHeaderBytes, source);
   MapFileExtras extras;
   extras.camera = get_camera(in);
-  if (expected_camera != nullptr && !same_camera(extras.camera, *expected_camera)) {
+  if (expected_camera != nullptr && extras.camera != *expected_camera) {
     in.fail("was made with another camera (" + describe(extras.camera) + ", this run " + describe(*expected_camera) +
             ")");
   }

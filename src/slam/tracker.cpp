@@ -46,9 +46,7 @@ void Tracker::reset() {
 void Tracker::set_map_aside() {
   SetAsideMap aside;
   aside.trajectory = trajectory_locked();
-  for (const auto& [id, keyframe] : map_.keyframes()) {
-    aside.keyframe_trajectory.push_back({keyframe.timestamp, keyframe.T_camera_world.inverse()});
-  }
+  aside.keyframe_trajectory = map_.keyframe_trajectory();
   aside.keyframes = map_.keyframe_count();
   aside.points = map_.point_count();
   {

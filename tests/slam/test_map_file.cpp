@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 
+#include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
@@ -46,22 +47,12 @@ std::string with_checksum(std::string bytes) {
 }
 
 WorldOptions circuit(int frames) {
-  WorldOptions options;
-  options.width = 320;
-  options.height = 240;
-  options.frames = frames;
-  options.moving_objects = false;
+  WorldOptions options = test_support::small_world(frames, false);
   options.path = CameraPath::Loop;
   return options;
 }
 
-SystemConfig config_for(const World& world) {
-  SystemConfig config;
-  config.deterministic = true;
-  config.fps = world.options().fps;
-  config.extractor.n_features = 800;
-  return config;
-}
+SystemConfig config_for(const World& world) { return test_support::deterministic_config(world, 800); }
 
 struct Run {
   Trajectory trajectory;

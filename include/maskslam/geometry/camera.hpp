@@ -32,6 +32,9 @@ struct PinholeCamera {
   static constexpr double kUndistortTolerance = 1e-14;
   static constexpr int kUndistortMaxIterations = 30;
 
+  /// Every parameter equal (a map file is refused for any other camera).
+  bool operator==(const PinholeCamera&) const = default;
+
   /// Throws InputError naming the first bad value: fx, fy must be positive, every parameter finite,
   /// width and height positive.
   void validate() const {

@@ -11,6 +11,7 @@
 #include "maskslam/place/vocabulary.hpp"
 #include "maskslam/slam/keyframe.hpp"
 #include "maskslam/slam/map_point.hpp"
+#include "maskslam/trajectory.hpp"
 
 namespace maskslam {
 
@@ -93,6 +94,8 @@ class Map {
   std::size_t point_count() const { return points_.size(); }
   /// Null when the map was built without one; then keyframes have no bags and the database stays empty.
   const Vocabulary* vocabulary() const { return vocabulary_; }
+  /// The keyframes' T_world_camera, in id (and so timestamp) order.
+  Trajectory keyframe_trajectory() const;
   const KeyframeDatabase& database() const { return database_; }
 
   /// The ids the next keyframe and point will get (ids are never reused, not even after clear()).

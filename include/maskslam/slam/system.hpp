@@ -251,11 +251,7 @@ class System {
   /// The keyframes' T_world_camera in timestamp order.
   Trajectory keyframe_trajectory() const {
     std::lock_guard lock(map_.mutex());
-    Trajectory trajectory;
-    for (const auto& [id, keyframe] : map_.keyframes()) {
-      trajectory.push_back({keyframe.timestamp, keyframe.T_camera_world.inverse()});
-    }
-    return trajectory;
+    return map_.keyframe_trajectory();
   }
   TrackingState state() const { return tracker_.state(); }
   std::optional<std::uint64_t> initialization_frame() const { return tracker_.initialization_frame(); }
