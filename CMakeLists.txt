@@ -106,24 +106,27 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/maskslamConfigVersion.cma
 install(FILES ${PROJECT_BINARY_DIR}/maskslamConfig.cmake ${PROJECT_BINARY_DIR}/maskslamConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/maskslam)
 
-# apps/foo_bar.cpp becomes the program foo-bar; examples/foo_bar.cpp keeps its name.
-function(maskslam_add_programs dir rename)
+# apps/foo_bar.cpp becomes the program foo-bar, installed; examples/foo_bar.cpp keeps its name, is not
+# installed and links the core and the rendered worlds only, as a user's program would.
+function(maskslam_add_programs dir tool)
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${dir}/*.cpp)
   foreach(source IN LISTS sources)
     get_filename_component(stem ${source} NAME_WE)
     set(name ${stem})
-    if(rename)
+    if(tool)
       string(REPLACE "_" "-" name ${stem})
     endif()
     add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE maskslam::app maskslam::sim maskslam_warnings)
-    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    target_link_libraries(${name} PRIVATE ${ARGN} maskslam_warnings)
+    if(tool)
+      install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    endif()
   endforeach()
 endfunction()
 
 if(MASKSLAM_BUILD_APPS)
-  maskslam_add_programs(apps TRUE)
-  maskslam_add_programs(examples FALSE)
+  maskslam_add_programs(apps TRUE maskslam::app maskslam::sim)
+  maskslam_add_programs(examples FALSE maskslam::maskslam maskslam::sim)
 endif()
 
 if(MASKSLAM_BUILD_BENCH)

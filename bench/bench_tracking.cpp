@@ -62,7 +62,7 @@ maskslam::World make_benchmark_world(const std::string& kind, int frames) {
   return maskslam::make_world(kind, options);
 }
 
-// The configuration driving_slam and endoscope_slam use (2000 and 1000 ORB features, 8 levels, scale 1.2), on
+// The configuration driving-slam and endoscope-slam use (2000 and 1000 ORB features, 8 levels, scale 1.2), on
 // one core.
 maskslam::SystemConfig one_core_config(const maskslam::World& world) {
   maskslam::SystemConfig config = world.name() == "driving" ? maskslam::driving_config() : maskslam::endoscope_config();

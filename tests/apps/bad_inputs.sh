@@ -46,7 +46,7 @@ case_() {
   fi
 }
 
-slam="$bin/endoscope_slam"
+slam="$bin/endoscope-slam"
 case_ unknown_flag 2 "unknown argument --frobnicate" none -- "$slam" --dataset "tum:$work/data" --frobnicate
 case_ unknown_preset 2 "unknown preset lunar" none -- "$bin/maskslam-slam" --dataset "tum:$work/data" --preset lunar
 case_ unknown_segmenter 2 "unknown segmenter segformer (expected none, gt," none -- "$slam" --dataset "tum:$work/data" --segmenter segformer

@@ -1,5 +1,5 @@
 #!/bin/sh
-# A user's run of a SLAM program: render a short world, run endoscope_slam on it, and check every output
+# A user's run of a SLAM program: render a short world, run endoscope-slam on it, and check every output
 # the program promises (one frames.csv row per frame, the report's frame count and shares, most frames
 # tracked), that a bad argument gives the usage text and exit code 2, and that a still camera gives exit
 # code 3 with the outputs written.
@@ -11,7 +11,7 @@ fail() { echo "slam_program: $*" >&2; exit 1; }
 rm -rf "$work"
 mkdir -p "$work"
 "$bin/maskslam-synth" --world endoscope --frames 60 --width 320 --height 240 --seed 5 --out "$work/data" > /dev/null
-"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
+"$bin/endoscope-slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
   --save-map "$work/world.map" --out "$work/run" > "$work/stdout"
 for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajectory.png; do
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
@@ -63,13 +63,13 @@ grep -v '^ORBextractor.nFeatures' "$work/data/camera.yaml" > "$work/no_orb_budge
 echo "ORBextractor.maskSupportRadius: 5" >> "$work/no_orb_budget.yaml"
 # Three frames may not be enough to initialise: exit code 3 (almost nothing tracked) is as right as 0 here.
 code=0
-"$bin/driving_slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
+"$bin/driving-slam" --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" --deterministic --quiet \
   --max-frames 3 --mask-dilation 4 --out "$work/run_preset" > /dev/null 2>&1 || code=$?
 [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "a 3-frame run exited with $code"
 grep -q '"orb_features": 2000,' "$work/run_preset/report.json" && grep -q '"mask_support_radius": 5,' "$work/run_preset/report.json" ||
   fail "a settings file without nFeatures replaced the preset, or its maskSupportRadius was not used"
 grep -q '"mask_dilation": 4,' "$work/run_preset/report.json" || fail "report.json does not give --mask-dilation 4"
-# maskslam-slam --preset driving is driving_slam: the same run, the same outputs.
+# maskslam-slam --preset driving is driving-slam: the same run, the same outputs.
 code=0
 "$bin/maskslam-slam" --preset driving --dataset "tum:$work/data" --settings "$work/no_orb_budget.yaml" \
   --deterministic --quiet --max-frames 3 --mask-dilation 4 --out "$work/run_generic" > /dev/null 2>&1 || code=$?
@@ -81,7 +81,7 @@ assert (r["segmenter"], r["rejector"], r["backend"], r["mask_dilation"]) == ("mo
 grep -q '"orb_features": 2000,' "$work/run_generic/report.json" || fail "maskslam-slam --preset driving lost its 2000 features"
 for file in trajectory.txt keyframes.txt map.ply; do
   cmp -s "$work/run_preset/$file" "$work/run_generic/$file" ||
-    fail "maskslam-slam --preset driving wrote another $file than driving_slam"
+    fail "maskslam-slam --preset driving wrote another $file than driving-slam"
 done
 set +e
 "$bin/maskslam-slam" --preset lunar --dataset "tum:$work/data" --out "$work/bad" > /dev/null 2> "$work/bad_preset"
@@ -94,18 +94,18 @@ grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/fr
   fail "the first frame's row does not say why it is not tracked"
 # A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.
 "$bin/maskslam-vocab" --synthetic-frames 2 --depth 2 --out "$work/vocabulary.bin" > /dev/null
-"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --no-loop-closing \
+"$bin/endoscope-slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --no-loop-closing \
   --deterministic --quiet --max-frames 20 --out "$work/run_vocabulary" > /dev/null
 [ -s "$work/run_vocabulary/trajectory.txt" ] || fail "no trajectory with --vocabulary"
 set +e
-"$bin/endoscope_slam" --dataset "tum:$work/data" --vocabulary "$work/no_such_vocabulary.bin" --out "$work/bad" \
+"$bin/endoscope-slam" --dataset "tum:$work/data" --vocabulary "$work/no_such_vocabulary.bin" --out "$work/bad" \
   > /dev/null 2> "$work/bad_vocabulary"
 code=$?
 set -e
 [ "$code" -ne 0 ] || fail "a missing vocabulary file exited with 0"
 grep -q "no_such_vocabulary.bin" "$work/bad_vocabulary" || fail "a missing vocabulary file was not named"
 set +e
-"$bin/endoscope_slam" --no-such-flag > /dev/null 2> "$work/usage"
+"$bin/endoscope-slam" --no-such-flag > /dev/null 2> "$work/usage"
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "a bad argument exited with $code, expected 2"
@@ -126,7 +126,7 @@ awk -v image="$first_image" 'BEGIN {
 }' > "$still/rgb.txt"
 sed 's/^Camera.fx: .*/Camera.fx: 12572.0/' "$work/data/camera.yaml" > "$still/camera.yaml"
 set +e
-"$bin/endoscope_slam" --dataset "tum:$still" --segmenter none --rejector none --deterministic --quiet \
+"$bin/endoscope-slam" --dataset "tum:$still" --segmenter none --rejector none --deterministic --quiet \
   --out "$work/run_still" > /dev/null 2> "$work/still_stderr"
 code=$?
 set -e
@@ -153,7 +153,7 @@ rows=$(awk 'NR == FNR { t[n++] = $1; next }
 grep -q "map saved to $work/world.map" "$work/stdout" || fail "the map was not said to be saved"
 [ ! -e "$work/world.map.partial" ] || fail "a world.map.partial was left"
 before=$(cksum < "$work/world.map")
-"$bin/endoscope_slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
+"$bin/endoscope-slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet \
   --load-map "$work/world.map" --localize --out "$work/run_localised" > /dev/null
 [ "$(cksum < "$work/world.map")" = "$before" ] || fail "localisation changed the map file"
 python3 - "$work/run/report.json" "$work/run_localised/report.json" <<'PY' || fail "report.json of the localised run"
@@ -175,7 +175,7 @@ ln -s "$work/other" "$carried/second"
 awk '/^#/ { next } FNR == NR { print $1, "first/" $2; last = $1; next } { printf "%.6f second/%s\n", last + 0.033333 + $1, $2 }' \
   "$work/data/rgb.txt" "$work/other/rgb.txt" > "$carried/rgb.txt"
 { cat "$work/data/camera.yaml"; echo "Tracker.newMapAfterLostSeconds: 0.5"; } > "$carried/camera.yaml"
-"$bin/endoscope_slam" --dataset "tum:$carried" --segmenter none --rejector none --deterministic --quiet \
+"$bin/endoscope-slam" --dataset "tum:$carried" --segmenter none --rejector none --deterministic --quiet \
   --out "$work/run_carried" > /dev/null 2> "$work/carried_stderr"
 for file in trajectory_map0.txt trajectory_map1.txt keyframes_map0.txt keyframes_map1.txt; do
   [ -s "$work/run_carried/$file" ] || fail "no $file after a map was set aside"
@@ -193,7 +193,7 @@ main = max(range(2), key=lambda k: (maps[k]["tracked_frames"], k))
 assert r["main_map"] == main, (r["main_map"], maps)
 PY
 # A later run in the same folder removes those per-map files with the rest of the earlier run's outputs.
-"$bin/endoscope_slam" --dataset "tum:$work/data" --deterministic --quiet --max-frames 5 --out "$work/run_carried" \
+"$bin/endoscope-slam" --dataset "tum:$work/data" --deterministic --quiet --max-frames 5 --out "$work/run_carried" \
   > /dev/null 2>&1 || true
 [ ! -e "$work/run_carried/trajectory_map0.txt" ] || fail "an earlier run's trajectory_map0.txt was left"
 echo "slam_program: $tracked of 60 frames tracked, $keyframes keyframes marked, outputs complete, a saved map localised in, a lost map set aside"

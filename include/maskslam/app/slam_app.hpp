@@ -1,7 +1,7 @@
 #pragma once
 
-/// The command line shared by maskslam-slam (apps/maskslam_slam.cpp) and the domain programs
-/// (examples/endoscope_slam.cpp, driving_slam.cpp, underwater_slam.cpp):
+/// The command line shared by maskslam-slam (apps/maskslam_slam.cpp) and the domain programs endoscope-slam,
+/// driving-slam and underwater-slam (apps/endoscope_slam.cpp, driving_slam.cpp, underwater_slam.cpp):
 ///
 ///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
 ///       [--preset endoscope|driving|underwater|generic]
