@@ -104,18 +104,20 @@ endforeach()
 # examples/custom_policies.cpp: policies a user writes, through System<...> on a rendered world.
 if(TARGET custom_policies)
   add_test(NAME example_custom_policies COMMAND custom_policies 120)
-  set_tests_properties(example_custom_policies PROPERTIES TIMEOUT ${test_timeout})
+  set_tests_properties(example_custom_policies PROPERTIES TIMEOUT ${test_timeout} LABELS example)
 endif()
-# examples/DOMAIN_slam.cpp: each preset's System on a folder maskslam-synth renders first (a fixture). 60 frames
-# at 320x240 keep the sanitizer pass short; 90 % of the frames from initialisation on must track (all of them
-# did on seeds 7, 11, 13 and 21).
+# examples/DOMAIN_slam.cpp: each preset's System on a folder maskslam-synth renders first (a fixture); 90 % of
+# the frames from initialisation on must track (all of them did on seeds 7, 11, 13 and 21). The label example
+# keeps the examples out of the sanitizer pass, where the same System, loaders and rejectors already run.
 foreach(domain IN ITEMS endoscope driving underwater)
   if(TARGET ${domain}_slam AND TARGET maskslam-synth)
     set(world ${PROJECT_BINARY_DIR}/example_worlds/${domain})
     add_test(NAME example_world_${domain}
       COMMAND maskslam-synth --world ${domain} --frames 60 --width 320 --height 240 --seed 3 --out ${world})
     add_test(NAME example_${domain}_slam COMMAND ${domain}_slam ${world} 0.9)
-    set_tests_properties(example_world_${domain} PROPERTIES TIMEOUT ${test_timeout} FIXTURES_SETUP example_world_${domain})
-    set_tests_properties(example_${domain}_slam PROPERTIES TIMEOUT ${test_timeout} FIXTURES_REQUIRED example_world_${domain})
+    set_tests_properties(example_world_${domain} PROPERTIES TIMEOUT ${test_timeout} LABELS example
+      FIXTURES_SETUP example_world_${domain})
+    set_tests_properties(example_${domain}_slam PROPERTIES TIMEOUT ${test_timeout} LABELS example
+      FIXTURES_REQUIRED example_world_${domain})
   endif()
 endforeach()

@@ -433,9 +433,14 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   for (const LoopClosure& loop : loops) {
     report["loops_closed"].push_back({{"keyframe", loop.current},
                                       {"loop_keyframe", loop.loop},
+                                      {"timestamp", loop.current_timestamp},
+                                      {"loop_timestamp", loop.loop_timestamp},
                                       {"scale", loop.S_current_loop.scale()},
                                       {"sim3_inliers", loop.sim3_inliers},
-                                      {"loop_matches", loop.loop_matches}});
+                                      {"loop_matches", loop.loop_matches},
+                                      {"global_ba", loop.global_ba},
+                                      {"map_locked_ms", loop.locked_ms},
+                                      {"graph_solve_ms", loop.graph_ms}});
   }
   report["initialization_frame"] = optional_number(slam.initialization_frame());
   report["loaded_map"] = nullptr;

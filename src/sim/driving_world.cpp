@@ -423,7 +423,7 @@ class DrivingModel : public SceneModel {
     for (int k = 0; k < moving_count_; ++k) phases_.push_back(uniform(rng));
   }
 
-  SE3d T_world_camera_at(double object_time) const override {
+  SE3d path_pose_at(double object_time) const override {
     const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d ground = route_.position(s);

@@ -230,7 +230,7 @@ class EndoscopeModel : public SceneModel {
     }
   }
 
-  SE3d T_world_camera_at(double object_time) const override {
+  SE3d path_pose_at(double object_time) const override {
     const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d tangent = centreline_.tangent(s);

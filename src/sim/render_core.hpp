@@ -206,9 +206,13 @@ class SceneModel {
   const WorldOptions& options() const { return options_; }
   const PinholeCamera& camera() const { return camera_; }
 
-  // Ground-truth pose at time t (seconds; frame i is at i / fps), the camera advancing along its path at
-  // camera_time(t).
-  virtual SE3d T_world_camera_at(double t) const = 0;
+  // Ground-truth pose at time t (seconds; frame i is at i / fps): the path's pose, shifted by
+  // options().camera_offset in the camera's own axes.
+  SE3d T_world_camera_at(double t) const {
+    return path_pose_at(t) * SE3d(Eigen::Quaterniond::Identity(), options_.camera_offset);
+  }
+  // The pose on the world's path at time t, the camera advancing along it at camera_time(t).
+  virtual SE3d path_pose_at(double t) const = 0;
   SE3d T_world_camera(int frame) const { return T_world_camera_at(time(frame)); }
   // The scene at time t with moving objects at `reach` in [0, 1] (none when options().moving_objects is off).
   virtual std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const = 0;

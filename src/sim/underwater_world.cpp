@@ -271,7 +271,7 @@ class UnderwaterModel : public SceneModel {
   double height_max() const { return height_max_; }
   const std::vector<Material>& materials() const { return materials_; }
 
-  SE3d T_world_camera_at(double object_time) const override {
+  SE3d path_pose_at(double object_time) const override {
     const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
     const Eigen::Vector3d ground = path_.position(s);

@@ -92,6 +92,10 @@ void WorldOptions::validate() const {
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) reject("noise_sigma", noise_sigma, "finite and >= 0");
   if (!(camera_speed >= 0 && camera_speed <= 1)) reject("camera_speed", camera_speed, "in [0, 1]");
   if (!(exposure > 0 && exposure <= 1)) reject("exposure", exposure, "in (0, 1]");
+  // Only a bound against nonsense: whether the shifted camera stays in free space is the caller's to choose
+  // (the endoscope's lumen is 4 cm across, the road several metres).
+  const double offset = camera_offset.allFinite() ? camera_offset.cwiseAbs().maxCoeff() : camera_offset.sum();
+  if (!(offset <= 10)) reject("camera_offset", offset, "finite and within 10 m in each axis");
 }
 
 World::World(std::shared_ptr<const detail::SceneModel> model) : model_(std::move(model)) {}
@@ -169,7 +173,8 @@ RenderedFrame World::render(int frame) const {
   if (options.motion_blur) blur_over_exposure(*model_, out.timestamp, reach, settings, buffers);
   if (options.noise_sigma > 0) {
     // Serial and seeded per frame, so noise does not depend on the thread count or the rendering order.
-    cv::RNG rng(options.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);
+    const std::uint64_t seed = options.noise_seed != 0 ? options.noise_seed : options.seed;
+    cv::RNG rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);
     cv::Mat noise(buffers.image.size(), CV_32FC3);
     rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(options.noise_sigma));
     buffers.image += noise;

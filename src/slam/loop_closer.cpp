@@ -1,6 +1,7 @@
 #include "maskslam/slam/loop_closer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -20,6 +21,10 @@ namespace {
 constexpr float kLoopSearchRadius = 10.0f;
 // The similarity's RANSAC is seeded, so loop closing is as repeatable as the rest of the pipeline.
 constexpr std::uint32_t kSim3Seed = 7;
+
+double milliseconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
 
 // The keypoints of a keyframe that observe a map point, as a feature set of their own.
 struct MappedFeatures {
@@ -108,8 +113,10 @@ bool LoopCloser::process(KeyFrameId keyframe) {
     lock.lock();
     if (!map_.has_keyframe(keyframe) || !map_.has_keyframe(accepted->keyframe)) return false;
   }
-  closures_.push_back(correct(keyframe, *accepted));
+  std::optional<LoopClosure> closure = correct(keyframe, *accepted, lock);
   groups_.clear();
+  if (!closure) return false;
+  closures_.push_back(*closure);
   last_loop_keyframe_ = keyframe;
   lock.unlock();
   if (options_.global_ba_after_loop) start_global_ba();
@@ -246,41 +253,91 @@ bool LoopCloser::verify(KeyFrameId current, KeyFrameId loop, Candidate& candidat
   return candidate.matches.size() >= std::size_t(options_.min_loop_matches);
 }
 
-LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) {
+// What a correction carries from the locked steps before the pose-graph solve to the locked step after it.
+struct LoopCloser::Correction {
   LoopClosure closure;
+  /// Every keyframe's pose before the correction: the pose graph measures its odometry edges with these.
+  std::map<KeyFrameId, Sim3d> before;
+  std::map<KeyFrameId, double> depths_before;
+  /// The current neighbourhood, at the poses the loop gives it.
+  std::map<KeyFrameId, Sim3d> corrected;
+  /// Each point the neighbourhood moved, with the keyframe that moved it.
+  std::map<MapPointId, KeyFrameId> corrected_by;
+  PoseGraphProblem graph;
+  std::map<KeyFrameId, std::size_t> node;
+  std::vector<KeyFrameId> node_ids;
+  /// The nodes' poses as the map holds them while the graph solves (the tracker sees these meanwhile).
+  std::vector<Sim3d> start;
+  /// What the map made while the graph solved: the first ids the graph does not hold.
+  KeyFrameId first_new_keyframe = 0;
+  MapPointId first_new_point = 0;
+  std::uint64_t generation = 0;
+};
+
+std::optional<LoopClosure> LoopCloser::correct(KeyFrameId current, const Candidate& candidate,
+                                               std::unique_lock<std::mutex>& lock) {
+  Correction correction;
+  LoopClosure& closure = correction.closure;
   closure.current = current;
   closure.loop = candidate.keyframe;
+  closure.current_timestamp = map_.keyframe(current).timestamp;
+  closure.loop_timestamp = map_.keyframe(candidate.keyframe).timestamp;
   closure.S_current_loop = candidate.S_current_loop;
   closure.sim3_inliers = candidate.sim3_inliers;
   closure.loop_matches = int(candidate.matches.size());
+  const auto locked_since = std::chrono::steady_clock::now();
+  jump_to_loop(current, candidate, correction);
+  const std::vector<std::pair<KeyFrameId, KeyFrameId>> new_links = fuse_loop(current, candidate, correction);
+  loop_edges_.emplace_back(current, candidate.keyframe);
+  build_essential_graph(current, candidate, new_links, correction);
+  closure.locked_ms = milliseconds_since(locked_since);
 
-  // Every keyframe's pose before the correction: the pose graph measures its odometry edges with these.
-  std::map<KeyFrameId, Sim3d> before;
-  for (const auto& [id, keyframe] : map_.keyframes()) before[id] = similarity_of(keyframe.T_camera_world);
-  const std::map<KeyFrameId, double> depths_before = map_.median_depths();
+  // ORB-SLAM2 solves the essential graph with the map released too: the tracker goes on against the
+  // neighbourhood already moved, and what it adds meanwhile follows the solution (apply_essential_graph).
+  lock.unlock();
+  const auto solve_start = std::chrono::steady_clock::now();
+  const PoseGraphSummary solved = backend_.optimize_pose_graph(correction.graph);
+  closure.graph_ms = milliseconds_since(solve_start);
+  closure.graph_initial_cost = solved.initial_cost;
+  closure.graph_final_cost = solved.final_cost;
+  lock.lock();
+  // The map was cleared (reset, or set aside) while the graph solved: the loop it closed is gone.
+  if (correction.generation != map_.generation()) {
+    loop_edges_.pop_back();
+    return std::nullopt;
+  }
+  const auto relocked = std::chrono::steady_clock::now();
+  apply_essential_graph(correction);
+  closure.locked_ms += milliseconds_since(relocked);
+  return closure;
+}
 
-  // 1. The current neighbourhood jumps to where the loop says it is; its points move along with the
-  //    keyframe that first corrects them.
+void LoopCloser::jump_to_loop(KeyFrameId current, const Candidate& candidate, Correction& correction) {
+  // The current neighbourhood jumps to where the loop says it is; its points move along with the keyframe
+  // that first corrects them.
+  for (const auto& [id, keyframe] : map_.keyframes()) correction.before[id] = similarity_of(keyframe.T_camera_world);
+  correction.depths_before = map_.median_depths();
   const std::set<KeyFrameId> group = neighbourhood(map_, current);
-  const Sim3d S_current_world = candidate.S_current_loop * before.at(candidate.keyframe);
-  const Sim3d S_world_current = before.at(current).inverse();
-  std::map<KeyFrameId, Sim3d> corrected;
-  for (KeyFrameId id : group) corrected[id] = before.at(id) * S_world_current * S_current_world;
-  std::map<MapPointId, KeyFrameId> corrected_by;
+  const Sim3d S_current_world = candidate.S_current_loop * correction.before.at(candidate.keyframe);
+  const Sim3d S_world_current = correction.before.at(current).inverse();
+  for (KeyFrameId id : group) correction.corrected[id] = correction.before.at(id) * S_world_current * S_current_world;
   for (KeyFrameId id : group) {
-    const Sim3d move = corrected.at(id).inverse() * before.at(id);
+    const Sim3d move = correction.corrected.at(id).inverse() * correction.before.at(id);
     for (MapPointId point : detail::points_of(map_, id)) {
-      if (!corrected_by.emplace(point, id).second) continue;
+      if (!correction.corrected_by.emplace(point, id).second) continue;
       MapPoint& p = map_.point(point);
       p.position_world = move * p.position_world;
     }
   }
-  for (KeyFrameId id : group) map_.keyframe(id).T_camera_world = rigid_of(corrected.at(id));
+  for (KeyFrameId id : group) map_.keyframe(id).T_camera_world = rigid_of(correction.corrected.at(id));
+}
 
-  // 2. Fuse: the current keyframe takes the loop's points, and the loop neighbourhood's points are merged
-  //    into the corrected neighbourhood.
+std::vector<std::pair<KeyFrameId, KeyFrameId>> LoopCloser::fuse_loop(KeyFrameId current, const Candidate& candidate,
+                                                                     const Correction& correction) {
+  // The current keyframe takes the loop's points, and the loop neighbourhood's points are merged into the
+  // corrected neighbourhood; returns the covisibility links that fusing made across the loop.
   std::map<KeyFrameId, std::set<KeyFrameId>> links_before;
-  for (KeyFrameId id : group) {
+  for (const auto& [id, pose] : correction.corrected) {
     for (const auto& [other, shared] : map_.keyframe(id).covisibility) links_before[id].insert(other);
   }
   for (const auto& [keypoint, loop_point] : candidate.matches) {
@@ -299,11 +356,11 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
   }
   std::sort(loop_points.begin(), loop_points.end());
   loop_points.erase(std::unique(loop_points.begin(), loop_points.end()), loop_points.end());
-  for (KeyFrameId id : group) {
+  for (const auto& [id, pose] : correction.corrected) {
     if (map_.has_keyframe(id)) detail::fuse_into(map_, camera_, id, loop_points);
   }
   std::vector<std::pair<KeyFrameId, KeyFrameId>> new_links;
-  for (KeyFrameId id : group) {
+  for (const auto& [id, pose] : correction.corrected) {
     if (!map_.has_keyframe(id)) continue;
     for (MapPointId point : detail::points_of(map_, id)) {
       map_.update_descriptor(point);
@@ -311,25 +368,29 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
     }
     map_.update_covisibility(id);
     for (const auto& [other, shared] : map_.keyframe(id).covisibility) {
-      if (!group.count(other) && !links_before[id].count(other)) new_links.emplace_back(id, other);
+      if (!correction.corrected.count(other) && !links_before[id].count(other)) new_links.emplace_back(id, other);
     }
   }
-  loop_edges_.emplace_back(current, candidate.keyframe);
+  return new_links;
+}
 
-  // 3. The essential graph: nodes start at the corrected poses; odometry edges (spanning tree, strong
-  //    covisibility, earlier loops) keep the relative poses from before the correction, the new loop links
-  //    the corrected ones.
-  PoseGraphProblem graph;
-  std::map<KeyFrameId, std::size_t> node;
-  std::vector<KeyFrameId> node_ids;
+void LoopCloser::build_essential_graph(KeyFrameId current, const Candidate& candidate,
+                                       const std::vector<std::pair<KeyFrameId, KeyFrameId>>& new_links,
+                                       Correction& correction) {
+  // Nodes start at the corrected poses; odometry edges (spanning tree, strong covisibility, earlier loops)
+  // keep the relative poses from before the correction, the new loop links the corrected ones.
+  PoseGraphProblem& graph = correction.graph;
   for (const auto& [id, keyframe] : map_.keyframes()) {
-    node[id] = graph.nodes.size();
-    node_ids.push_back(id);
-    const auto c = corrected.find(id);
-    graph.nodes.push_back({c != corrected.end() ? c->second : similarity_of(keyframe.T_camera_world),
+    correction.node[id] = graph.nodes.size();
+    correction.node_ids.push_back(id);
+    const auto c = correction.corrected.find(id);
+    graph.nodes.push_back({c != correction.corrected.end() ? c->second : similarity_of(keyframe.T_camera_world),
                            id == candidate.keyframe});
   }
-  const auto measured_before = [&](KeyFrameId i, KeyFrameId j) { return before.at(i) * before.at(j).inverse(); };
+  const auto& node = correction.node;
+  const auto measured_before = [&](KeyFrameId i, KeyFrameId j) {
+    return correction.before.at(i) * correction.before.at(j).inverse();
+  };
   std::set<std::pair<KeyFrameId, KeyFrameId>> joined;
   const auto add_edge = [&](KeyFrameId i, KeyFrameId j, const Sim3d& S_ij) {
     if (i == j || !node.count(i) || !node.count(j)) return;
@@ -355,36 +416,47 @@ LoopClosure LoopCloser::correct(KeyFrameId current, const Candidate& candidate) 
       if (shared >= options_.essential_min_shared && other < id) add_edge(id, other, measured_before(id, other));
     }
   }
-  std::vector<Sim3d> start;
-  for (const PoseGraphNode& n : graph.nodes) start.push_back(n.S_camera_world);
-  const PoseGraphSummary solved = backend_.optimize_pose_graph(graph);
-  closure.graph_initial_cost = solved.initial_cost;
-  closure.graph_final_cost = solved.final_cost;
+  for (const PoseGraphNode& n : graph.nodes) correction.start.push_back(n.S_camera_world);
+  correction.first_new_keyframe = map_.keyframes().rbegin()->first + 1;
+  correction.first_new_point = map_.points().empty() ? 0 : map_.points().rbegin()->first + 1;
+  correction.generation = map_.generation();
+}
 
-  // 4. Keyframes take their optimised poses and every point follows the keyframe it is anchored to.
+void LoopCloser::apply_essential_graph(const Correction& correction) {
+  // Keyframes take their optimised poses and every point follows the keyframe it is anchored to; what was
+  // made while the graph solved follows its parent keyframe and its reference keyframe.
+  const PoseGraphProblem& graph = correction.graph;
+  std::map<KeyFrameId, SE3d> solving;
+  for (const auto& [id, keyframe] : map_.keyframes()) solving.emplace(id, keyframe.T_camera_world);
   std::vector<std::pair<MapPointId, Eigen::Vector3d>> moved;
-  for (const auto& [id, point] : map_.points()) {
-    const auto by = corrected_by.find(id);
-    const std::optional<KeyFrameId> anchor = by != corrected_by.end() && map_.has_keyframe(by->second)
+  for (auto it = map_.points().begin(); it != map_.points().lower_bound(correction.first_new_point); ++it) {
+    const auto& [id, point] = *it;
+    const auto by = correction.corrected_by.find(id);
+    const std::optional<KeyFrameId> anchor = by != correction.corrected_by.end() && map_.has_keyframe(by->second)
                                                  ? std::optional<KeyFrameId>(by->second)
                                                  : map_.reference_keyframe(point);
     if (!anchor) continue;
-    const std::size_t n = node.at(*anchor);
-    const Sim3d& optimised = graph.nodes[n].S_camera_world;
-    moved.emplace_back(id, optimised.inverse() * (start[n] * point.position_world));
+    const auto n = correction.node.find(*anchor);
+    // Only the mapper's thread, which waits for this, removes keyframes: a point the graph held keeps an
+    // anchor the graph holds.
+    if (n == correction.node.end()) continue;
+    moved.emplace_back(id, graph.nodes[n->second].S_camera_world.inverse() *
+                               (correction.start[n->second] * point.position_world));
   }
   for (const auto& [id, position] : moved) {
     map_.point(id).position_world = position;
     map_.update_normal_and_depth(id);
   }
-  for (std::size_t n = 0; n < node_ids.size(); ++n) {
-    map_.keyframe(node_ids[n]).T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
+  for (std::size_t n = 0; n < correction.node_ids.size(); ++n) {
+    if (map_.has_keyframe(correction.node_ids[n])) {
+      map_.keyframe(correction.node_ids[n]).T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
+    }
   }
+  map_.carry_along_correction(solving, correction.first_new_keyframe, correction.first_new_point);
   // Not the node's own scale: a keyframe's points mostly follow the older keyframes they are anchored to,
   // whose scale can differ from its own by a fifth next to the loop, and frames near it see those points.
-  map_.follow_scale_change(depths_before);
+  map_.follow_scale_change(correction.depths_before);
   if (on_correction_) on_correction_(map_);
-  return closure;
 }
 
 void LoopCloser::start_global_ba() {

@@ -1,4 +1,7 @@
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
 
 #include "maskslam/error.hpp"
 #include "support.hpp"
@@ -116,9 +119,39 @@ TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
   options = {};
   options.object_reach = 2;
   CHECK_THROWS_AS(options.validate(), InputError);
+  options = {};
+  options.camera_offset.y() = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_AS(options.validate(), InputError);
+  options.camera_offset.y() = -10.5;
+  CHECK_THROWS_AS(options.validate(), InputError);
   CHECK_THROWS_AS(make_world("moon", {}), InputError);
   const World world = make_world("driving", testing::small_options(64, 48, 5));
   CHECK_THROWS_AS(world.render(5), InputError);
   CHECK_THROWS_AS(world.T_world_camera(-1), InputError);
   CHECK_NOTHROW(world.render(4));
+}
+
+TEST_CASE("camera_offset moves the camera in its own axes, noise_seed changes only the noise", "[sim]") {
+  WorldOptions options = testing::small_options(96, 72, 3);
+  options.noise_sigma = 3.0;
+  const World base = make_world("endoscope", options);
+  WorldOptions shifted_options = options;
+  shifted_options.camera_offset = Eigen::Vector3d(0.002, -0.001, 0.0005);
+  shifted_options.noise_seed = 99;
+  const World shifted = make_world("endoscope", shifted_options);
+  for (int i = 0; i < 3; ++i) {
+    const SE3d T = base.T_world_camera(i);
+    const SE3d T_shifted = shifted.T_world_camera(i);
+    CHECK((T_shifted.translation() - (T.translation() + T.rotation() * shifted_options.camera_offset)).norm() < 1e-12);
+    CHECK(T_shifted.rotation().isApprox(T.rotation(), 1e-12));
+  }
+  // Without the shift, another noise seed leaves the mean image and the masks as they were.
+  shifted_options.camera_offset.setZero();
+  const RenderedFrame a = base.render(1);
+  const RenderedFrame b = make_world("endoscope", shifted_options).render(1);
+  CHECK(cv::countNonZero(a.mask != b.mask) == 0);
+  cv::Mat difference;
+  cv::absdiff(a.image, b.image, difference);
+  CHECK(cv::mean(difference)[0] > 1.0);
+  CHECK(std::abs(cv::mean(a.image)[0] - cv::mean(b.image)[0]) < 0.5);
 }

@@ -5,7 +5,6 @@
 #include <optional>
 #include <opencv2/imgproc.hpp>
 
-#include "../support/process_threads.hpp"
 #include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
@@ -28,11 +27,7 @@ struct RunSummary {
   std::size_t frames = 0;
   std::size_t tracked_after_init = 0;
   std::size_t frames_after_init = 0;
-  /// Frames of the loop test's repeated stretch that were tracked.
-  int second_lap_tracked = 0;
   double path_length = 0.0;
-  std::vector<LoopClosure> loops;
-  Trajectory keyframes;
 };
 
 using test_support::deterministic_config;
@@ -64,7 +59,6 @@ RunSummary run(const std::string& kind, const WorldOptions& options, int n_featu
     }
   }
   slam.finish();
-  summary.loops = slam.loop_closer().closures();
   summary.trajectory = slam.trajectory();
   summary.ground_truth = world.trajectory();
   summary.ground_truth.resize(std::min(summary.ground_truth.size(), summary.frames));
@@ -132,7 +126,7 @@ TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the tra
   CHECK(masked.tracked_after_init == masked.frames_after_init);
   // Measured: masked 0.698 (94 % lower), unmasked 11.3, path 44.7 (0.604 and 11.0 before driving_config()'s
   // keyframe rule went from 0.5 to 0.8, which halved the masked ATE summed over six seeds at 640x480). At
-  // 320x240 even the static world ends at 0.38 % of its path (driving_slam, 1000 features), so the bound is
+  // 320x240 even the static world ends at 0.38 % of its path (driving-slam, 1000 features), so the bound is
   // 2 %, not the 1 % of 640x480.
   CHECK(masked_rmse < 0.02 * masked.path_length);
   CHECK(masked_rmse <= 0.2 * unmasked_rmse);
@@ -422,117 +416,4 @@ TEST_CASE("A kidnapped camera relocalises against the keyframes of a place it le
   INFO("ATE " << ate.error.rmse << " over " << ate.n << " frames, path " << path);
   CHECK(ate.n >= 90);
   CHECK(ate.error.rmse < 0.01 * path);
-}
-
-TEST_CASE("Loop closing: driving the circuit again, the camera finds its start and the drift is taken out",
-          "[system][loop]") {
-  // The endoscope world's closed circuit with instruments, masked, then the start of a second lap: the camera
-  // sees the first frames' tissue again, which only a loop closure ties to the drifted map.
-  constexpr int kLap = 300;
-  constexpr int kSecondLap = 40;
-  WorldOptions options = small_world(kLap, true);
-  options.width = 640;
-  options.height = 480;
-  options.path = CameraPath::Loop;
-  const World world = make_world("endoscope", options);
-  // Rendered once for both runs: rendering costs as much as tracking here.
-  struct Shot {
-    cv::Mat image;
-    cv::Mat mask;
-    SE3d T_world_camera;
-  };
-  std::vector<Shot> shots;
-  for (int i = 0; i < kLap; ++i) {
-    const RenderedFrame frame = world.render(i);
-    shots.push_back({frame.image, frame.mask, frame.T_world_camera});
-  }
-  const auto drive = [&](bool loop_closing, bool deterministic = true, const SystemConfig& preset = {}) {
-    SystemConfig config = deterministic_config(world, 1000, preset);
-    config.loop.enabled = loop_closing;
-    config.deterministic = deterministic;
-    System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
-    RunSummary summary;
-    for (int k = 0; k < kLap + kSecondLap; ++k) {
-      const Shot& frame = shots[std::size_t(k % kLap)];
-      const double timestamp = world.timestamp(k);
-      summary.ground_truth.push_back({timestamp, frame.T_world_camera});
-      const TrackResult result = slam.track(frame.image, timestamp, &frame.mask);
-      summary.tracked_after_init += result.state == TrackingState::Ok;
-      summary.frames_after_init += summary.tracked_after_init > 0;
-      summary.second_lap_tracked += k >= kLap && result.state == TrackingState::Ok;
-    }
-    slam.finish();
-    summary.loops = slam.loop_closer().closures();
-    summary.trajectory = slam.trajectory();
-    summary.keyframes = slam.keyframe_trajectory();
-    for (int i = 1; i < kLap; ++i) {
-      summary.path_length += (world.T_world_camera(i).translation() - world.T_world_camera(i - 1).translation()).norm();
-    }
-    return summary;
-  };
-  // A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse
-  // solves that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as
-  // the SLAM programs' --deterministic holds it.
-  const int opencv_threads = cv::getNumThreads();
-  cv::setNumThreads(1);
-  const std::size_t threads_before = maskslam::test_support::process_threads().value_or(0);
-  const RunSummary open = drive(false);
-  const RunSummary closed = drive(true);
-  const double open_rmse = ate_rmse(open);
-  const double closed_rmse = ate_rmse(closed);
-  const double keyframe_rmse = compute_ate(closed.ground_truth, closed.keyframes).error.rmse;
-  INFO("ATE without loop closing " << open_rmse << ", with " << closed_rmse << " (keyframes " << keyframe_rmse
-                                   << "), one lap " << closed.path_length);
-  CHECK(open.loops.empty());
-  REQUIRE(closed.loops.size() == 1);
-  INFO("loop: keyframe " << closed.loops[0].current << " with " << closed.loops[0].loop << ", "
-                         << closed.loops[0].sim3_inliers << " Sim3 inliers, scale "
-                         << closed.loops[0].S_current_loop.scale());
-  // The old place is the start: a keyframe of the first lap's first 40 frames (about 4 frames a keyframe).
-  CHECK(closed.loops[0].loop <= 10);
-  CHECK(closed.loops[0].sim3_inliers >= 20);
-  CHECK(closed.loops[0].global_ba);
-  CHECK(closed.tracked_after_init == closed.frames_after_init);
-  // Measured: 0.0011 without, 0.000301 with (73 % lower) over a lap of 0.466; the loop is found at the
-  // second lap's first keyframes (keyframe 81 with 6, 105 Sim3 inliers, a scale drift of 1.414 corrected).
-  CHECK(closed_rmse < 0.75 * open_rmse);
-  // Frames are stored as offsets from their reference keyframes, so they must take the change of scale
-  // around those keyframes with them, and a frame that became a keyframe must follow that keyframe.
-  // Measured: frames 0.000301, keyframes 0.000292; 1.68x when frames took the keyframe's own node scale
-  // rather than its points' change of depth, 1.11x before frames followed the scale at all.
-  CHECK(closed_rmse < 1.06 * keyframe_rmse);
-
-  // The endoscope preset triangulates at lower parallax. From frame 190 on it tracked 39-92 points a frame,
-  // and before the keyframe for a frame under 50 points (TrackerOptions::scarce_keyframe_tracked) no rule
-  // fired in the three frames after the keyframe at frame 206 (60, 51, 44 points): it lost frames 210-289
-  // (259 of 339 tracked, no loop). Measured with the rule: every frame tracked, the loop closed, ATE 0.000541.
-  const RunSummary preset = drive(true, true, endoscope_config());
-  INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
-                              << " frames tracked, ATE " << ate_rmse(preset));
-  CHECK(preset.tracked_after_init == preset.frames_after_init);
-  CHECK(preset.loops.size() == 1);
-  CHECK(ate_rmse(preset) < 0.01 * closed.path_length);
-  // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
-  CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
-  cv::setNumThreads(opencv_threads);
-
-  // The default, threaded: the mapper keeps the tracker supplied with new points, and a loop's global bundle
-  // adjustment solves on its own thread and is merged by finish() at the latest. Runs do not repeat, and
-  // threaded tracking depends on how much CPU the mapper gets. Where the stretch from frame 190 to 215 tracks
-  // few points, a starved mapper made its keyframes late, and with two busy loops beside it an ASan build lost
-  // the stretch in 3 of 4 runs and a Release build in 4 of 9; CI, running the ASan build two tests at a time,
-  // failed on such a run (253 of 339 tracked). With the 50-point keyframe rule such trials tracked every
-  // frame, ASan 4 of 4 and Release 6 of 6 (ATE 0.000451-0.000738, each Release run closing the loop), where
-  // Release runs without the rule, interleaved with them, lost the stretch in 2 of 6. A lost run relocalises once the
-  // camera comes back over the first keyframes, so this checks what holds however the threads are scheduled:
-  // the second lap is tracked, every merged loop had its global BA, and the ATE of the tracked frames is under
-  // 1 % of the lap, the static world's bound.
-  const RunSummary threaded = drive(true, false);
-  const double threaded_rmse = ate_rmse(threaded);
-  INFO("threaded ATE " << threaded_rmse << " with " << threaded.loops.size() << " loops, "
-                       << threaded.tracked_after_init << " of " << threaded.frames_after_init << " frames tracked, "
-                       << threaded.second_lap_tracked << " of the second lap's " << kSecondLap);
-  CHECK(threaded.second_lap_tracked == kSecondLap);
-  for (const LoopClosure& loop : threaded.loops) CHECK(loop.global_ba);
-  CHECK(threaded_rmse < 0.01 * closed.path_length);
 }

@@ -67,6 +67,12 @@ struct WorldOptions {
   bool overlay_text = true;
   /// Standard deviation of Gaussian sensor noise in grey levels; 0 for none.
   double noise_sigma = 0.0;
+  /// Seeds the sensor noise; 0 derives it from `seed`. Another value gives the same scene other noise.
+  std::uint64_t noise_seed = 0;
+  /// Shift of the camera from the world's path in its own axes (x right, y down, z forward), metres, each
+  /// within 10 m: the same route driven a little beside it (a loop's second pass, say). Not checked against
+  /// the scene: keep it inside the world's free space.
+  Eigen::Vector3d camera_offset = Eigen::Vector3d::Zero();
   /// Darkening towards the image corners (30 % at the corners).
   bool vignetting = true;
   /// Averages renders at several instants over the exposure (five times the rendering cost). Ground truth

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <thread>
@@ -23,6 +24,9 @@ namespace maskslam {
 struct LoopClosure {
   KeyFrameId current = 0;
   KeyFrameId loop = 0;
+  /// The two keyframes' timestamps (seconds): when the old place was seen again, and first.
+  double current_timestamp = 0.0;
+  double loop_timestamp = 0.0;
   /// S_current_loop: loop-keyframe camera coordinates into the current keyframe's, before correction.
   /// Its scale is the scale drift accumulated around the loop.
   Sim3d S_current_loop;
@@ -34,6 +38,10 @@ struct LoopClosure {
   double graph_initial_cost = 0.0;
   double graph_final_cost = 0.0;
   bool global_ba = false;
+  /// How long the correction held the map locked (the tracker waits that long at most), and how long the
+  /// pose graph solved with the map released.
+  double locked_ms = 0.0;
+  double graph_ms = 0.0;
 };
 
 /// ORB-SLAM2's loop closing, run on each keyframe after local mapping:
@@ -47,7 +55,8 @@ struct LoopClosure {
 ///    points on both sides of the loop are fused, the essential graph (spanning tree, loop edges, strong
 ///    covisibility) is optimised as a 7-DoF pose graph with the loop keyframe fixed, every point follows
 ///    its reference keyframe, and a global bundle adjustment finishes.
-/// The map is locked for detection and correction and released while the global bundle adjustment solves.
+/// The map is locked for detection, verification and correction, and released while the essential graph
+/// and the global bundle adjustment solve.
 /// With `background_global_ba` that solve runs on a thread of its own, as ORB-SLAM2's does, so that local
 /// mapping goes on meanwhile; the next process() (or finish()) merges the solution into the map that grew:
 /// the keyframes made since follow their spanning-tree parents and the new points their reference
@@ -95,7 +104,16 @@ class LoopCloser {
   /// Keyframes of old places consistent over the last keyframes, best group score first.
   std::vector<KeyFrameId> detect(KeyFrameId current);
   bool verify(KeyFrameId current, KeyFrameId loop, Candidate& candidate) const;
-  LoopClosure correct(KeyFrameId current, const Candidate& candidate);
+  struct Correction;
+  /// Closes the loop with the map locked by `lock`, which it releases while the essential graph solves;
+  /// nothing when the map was cleared meanwhile.
+  std::optional<LoopClosure> correct(KeyFrameId current, const Candidate& candidate, std::unique_lock<std::mutex>& lock);
+  void jump_to_loop(KeyFrameId current, const Candidate& candidate, Correction& correction);
+  std::vector<std::pair<KeyFrameId, KeyFrameId>> fuse_loop(KeyFrameId current, const Candidate& candidate,
+                                                           const Correction& correction);
+  void build_essential_graph(KeyFrameId current, const Candidate& candidate,
+                             const std::vector<std::pair<KeyFrameId, KeyFrameId>>& new_links, Correction& correction);
+  void apply_essential_graph(const Correction& correction);
   struct GlobalBundle;
   /// Builds the global bundle adjustment of the closure just made and solves it, inline or in the
   /// background; the map must not be locked.
