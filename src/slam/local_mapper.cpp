@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include "map_bundle.hpp"
@@ -41,11 +42,11 @@ void LocalMapper::map_keyframe(KeyFrameId keyframe) {
 }
 
 void LocalMapper::add_new_points(KeyFrameId keyframe) {
-  std::lock_guard lock(map_.mutex());
+  std::unique_lock lock(map_.mutex());
   if (!map_.has_keyframe(keyframe)) return;
   cull_recent_points(keyframe);
-  triangulate_new_points(keyframe);
-  fuse_duplicates(keyframe);
+  triangulate_new_points(keyframe, lock);
+  if (map_.has_keyframe(keyframe)) fuse_duplicates(keyframe);
 }
 
 void LocalMapper::refine_around(KeyFrameId keyframe, const std::stop_token& stop) {
@@ -70,115 +71,162 @@ void LocalMapper::cull_recent_points(KeyFrameId current) {
   recent_points_ = std::move(still_recent);
 }
 
-void LocalMapper::triangulate_new_points(KeyFrameId current) {
-  const double scale_factor = map_.scale_factor();
-  const double focal = 0.5 * (camera_.fx + camera_.fy);
-  const double ratio_factor = 1.5 * scale_factor;
-  for (KeyFrameId neighbour_id : map_.best_covisible(current, std::size_t(options_.triangulation_neighbours))) {
-    const KeyFrame& kf1 = map_.keyframe(current);
-    const KeyFrame& kf2 = map_.keyframe(neighbour_id);
-    const Eigen::Vector3d c1 = kf1.camera_centre_world();
-    const Eigen::Vector3d c2 = kf2.camera_centre_world();
-    const double depth2 = map_.median_depth(neighbour_id);
-    if (!(depth2 > 0) || (c2 - c1).norm() / depth2 < options_.min_baseline_depth_ratio) continue;
+// One keyframe pair's epipolar search, copied out of the map so that it runs with the map released: the
+// keypoints, descriptors and poses of existing keyframes change only on the mapper's own thread.
+struct LocalMapper::EpipolarPair {
+  struct Keypoint {
+    int index = 0;
+    Eigen::Vector2d x;  // normalized image coordinates
+    int octave = 0;
+    double sigma = 1.0;  // scale_factor^octave
+  };
+  KeyFrameId neighbour = 0;
+  SE3d T1_camera_world;
+  SE3d T2_camera_world;
+  Eigen::Vector3d c1;
+  Eigen::Vector3d c2;
+  // The keypoints of each keyframe that observe no point yet; cv::Mat headers share the descriptors.
+  std::vector<Keypoint> free1;
+  std::vector<Keypoint> free2;
+  cv::Mat descriptors1;
+  cv::Mat descriptors2;
+  std::size_t keypoints2 = 0;
+};
 
-    // Essential matrix of the pair in normalized coordinates: x2^T E x1 = 0.
-    const SE3d T_21 = kf2.T_camera_world * kf1.T_camera_world.inverse();
-    const Eigen::Matrix3d E = hat(T_21.translation()) * T_21.rotation();
-    const Eigen::Vector3d epipole = kf2.T_camera_world * c1;
+// The best match of each kf2 keypoint: the kf1 keypoint, its distance, the point they triangulate to.
+struct LocalMapper::PairMatch {
+  int keypoint1 = -1;
+  int distance = std::numeric_limits<int>::max();
+  Eigen::Vector3d p_world;
+};
 
-    // kf2's unassociated keypoints with what the epipolar test needs of them, computed once per pair rather
-    // than once per keypoint of kf1. A keypoint next to the epipole has no depth information: ORB-SLAM never
-    // triangulates one for a monocular map.
-    struct Free {
-      int index;
-      Eigen::Vector2d x2;
-      double sigma;
-    };
-    std::vector<Free> free2;
-    for (std::size_t j = 0; j < kf2.keypoints.size(); ++j) {
-      if (kf2.map_points[j] != kNoMapPoint && map_.has_point(kf2.map_points[j])) continue;
-      const Free free{int(j), normalized_of(camera_, kf2.undistorted[j]),
-                      std::pow(scale_factor, kf2.keypoints[j].octave)};
-      if (epipole.z() > 0 && (free.x2 - epipole.hnormalized()).norm() * focal < 10.0 * free.sigma) continue;
-      free2.push_back(free);
-    }
-    // The geometric checks run on every candidate that would improve the match, not only on the final one:
-    // under forward motion a repeated texture offers matches on the epipolar line behind the camera, and
-    // those must not displace the true match.
-    const auto reconstruct = [&](std::size_t i, std::size_t j) -> std::optional<Eigen::Vector3d> {
-      const int octave1 = kf1.keypoints[i].octave;
-      const int octave2 = kf2.keypoints[j].octave;
-      const double sigma = std::pow(scale_factor, std::max(octave1, octave2)) / focal;
-      TriangulationChecks checks;
-      checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
-      checks.max_parallax_cosine = options_.max_parallax_cosine;
-      const std::optional<Eigen::Vector3d> p_world =
-          triangulate_checked(kf1.T_camera_world, normalized_of(camera_, kf1.undistorted[i]), kf2.T_camera_world,
-                              normalized_of(camera_, kf2.undistorted[j]), checks);
-      if (!p_world) return std::nullopt;
-      // The distance ratio must agree with the octave ratio, else the match is between different scales.
-      const double ratio_distance = (*p_world - c2).norm() / (*p_world - c1).norm();
-      const double ratio_octave = std::pow(scale_factor, octave1 - octave2);
-      if (ratio_distance * ratio_factor < ratio_octave || ratio_distance > ratio_octave * ratio_factor) {
-        return std::nullopt;
-      }
-      return p_world;
-    };
-    struct Match {
-      int keypoint1 = -1;
-      int distance = std::numeric_limits<int>::max();
-      Eigen::Vector3d p_world;
-    };
-    std::vector<Match> best_for2(kf2.keypoints.size());
-    std::vector<std::pair<int, int>> candidates;  // (distance, keypoint of kf2)
-    for (std::size_t i = 0; i < kf1.keypoints.size(); ++i) {
-      if (kf1.map_points[i] != kNoMapPoint && map_.has_point(kf1.map_points[i])) continue;
-      const Eigen::Vector2d x1 = normalized_of(camera_, kf1.undistorted[i]);
-      const Eigen::Vector3d line = E * x1.homogeneous();
-      const double line_norm = line.head<2>().norm();
-      if (!(line_norm > 0)) continue;
-      const std::uint8_t* d1 = kf1.descriptors.ptr<std::uint8_t>(int(i));
-      // Candidates in order of descriptor distance; the nearest that the geometry accepts wins.
-      candidates.clear();
-      for (const Free& free : free2) {
-        const int distance = hamming_distance(d1, kf2.descriptors.ptr<std::uint8_t>(free.index));
-        if (distance > detail::kStrictDistance) continue;
-        const double epipolar_pixels = std::abs(line.dot(free.x2.homogeneous())) / line_norm * focal;
-        if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * free.sigma * free.sigma) continue;
-        candidates.emplace_back(distance, free.index);
-      }
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const auto& a, const auto& b) { return a.first < b.first; });
-      int best_j = -1;
-      int best_distance = 0;
-      Eigen::Vector3d best_point;
-      for (const auto& [distance, j] : candidates) {
-        if (const std::optional<Eigen::Vector3d> p_world = reconstruct(i, std::size_t(j))) {
-          best_j = j;
-          best_distance = distance;
-          best_point = *p_world;
-          break;
-        }
-      }
-      if (best_j < 0) continue;
-      Match& slot = best_for2[std::size_t(best_j)];
-      if (best_distance < slot.distance) slot = {int(i), best_distance, best_point};
-    }
-
-    for (std::size_t j = 0; j < best_for2.size(); ++j) {
-      const Match& match = best_for2[j];
-      if (match.keypoint1 < 0) continue;
-      const MapPointId point = map_.add_map_point(match.p_world, current);
-      map_.add_observation(point, current, match.keypoint1);
-      map_.add_observation(point, neighbour_id, int(j));
-      map_.update_descriptor(point);
-      map_.update_normal_and_depth(point);
-      recent_points_.push_back(point);
-    }
+void LocalMapper::triangulate_new_points(KeyFrameId current, std::unique_lock<std::mutex>& lock) {
+  const std::uint64_t generation = map_.generation();
+  for (KeyFrameId neighbour : map_.best_covisible(current, std::size_t(options_.triangulation_neighbours))) {
+    const std::optional<EpipolarPair> pair = epipolar_pair(current, neighbour);
+    if (!pair) continue;
+    // The search is the costly part of mapping (kf1 x kf2 keypoints): the tracker goes on meanwhile.
+    lock.unlock();
+    const std::vector<PairMatch> matches = match_epipolar(*pair);
+    lock.lock();
+    // Cleared meanwhile (the tracker reset or set aside the map): its keyframes are gone.
+    if (map_.generation() != generation) return;
+    add_triangulated(current, *pair, matches);
   }
 }
 
+std::optional<LocalMapper::EpipolarPair> LocalMapper::epipolar_pair(KeyFrameId current, KeyFrameId neighbour) const {
+  const KeyFrame& kf1 = map_.keyframe(current);
+  const KeyFrame& kf2 = map_.keyframe(neighbour);
+  EpipolarPair pair;
+  pair.neighbour = neighbour;
+  pair.T1_camera_world = kf1.T_camera_world;
+  pair.T2_camera_world = kf2.T_camera_world;
+  pair.c1 = kf1.camera_centre_world();
+  pair.c2 = kf2.camera_centre_world();
+  const double depth2 = map_.median_depth(neighbour);
+  if (!(depth2 > 0) || (pair.c2 - pair.c1).norm() / depth2 < options_.min_baseline_depth_ratio) return std::nullopt;
+  const double scale_factor = map_.scale_factor();
+  const double focal = 0.5 * (camera_.fx + camera_.fy);
+  // A keypoint next to the epipole has no depth information: ORB-SLAM never triangulates one for a
+  // monocular map.
+  const Eigen::Vector3d epipole = kf2.T_camera_world * pair.c1;
+  for (std::size_t j = 0; j < kf2.keypoints.size(); ++j) {
+    if (kf2.map_points[j] != kNoMapPoint && map_.has_point(kf2.map_points[j])) continue;
+    const int octave = kf2.keypoints[j].octave;
+    const EpipolarPair::Keypoint free{int(j), normalized_of(camera_, kf2.undistorted[j]), octave,
+                                      std::pow(scale_factor, octave)};
+    if (epipole.z() > 0 && (free.x - epipole.hnormalized()).norm() * focal < 10.0 * free.sigma) continue;
+    pair.free2.push_back(free);
+  }
+  for (std::size_t i = 0; i < kf1.keypoints.size(); ++i) {
+    if (kf1.map_points[i] != kNoMapPoint && map_.has_point(kf1.map_points[i])) continue;
+    const int octave = kf1.keypoints[i].octave;
+    pair.free1.push_back({int(i), normalized_of(camera_, kf1.undistorted[i]), octave, std::pow(scale_factor, octave)});
+  }
+  pair.descriptors1 = kf1.descriptors;
+  pair.descriptors2 = kf2.descriptors;
+  pair.keypoints2 = kf2.keypoints.size();
+  return pair;
+}
+
+std::vector<LocalMapper::PairMatch> LocalMapper::match_epipolar(const EpipolarPair& pair) const {
+  const double scale_factor = map_.scale_factor();
+  const double focal = 0.5 * (camera_.fx + camera_.fy);
+  const double ratio_factor = 1.5 * scale_factor;
+  // Essential matrix of the pair in normalized coordinates: x2^T E x1 = 0.
+  const SE3d T_21 = pair.T2_camera_world * pair.T1_camera_world.inverse();
+  const Eigen::Matrix3d E = hat(T_21.translation()) * T_21.rotation();
+  // The geometric checks run on every candidate that would improve the match, not only on the final one:
+  // under forward motion a repeated texture offers matches on the epipolar line behind the camera, and
+  // those must not displace the true match.
+  const auto reconstruct = [&](const EpipolarPair::Keypoint& k1,
+                               const EpipolarPair::Keypoint& k2) -> std::optional<Eigen::Vector3d> {
+    const double sigma = std::pow(scale_factor, std::max(k1.octave, k2.octave)) / focal;
+    TriangulationChecks checks;
+    checks.max_reprojection_error_sq = kChi2TwoDof95 * sigma * sigma;
+    checks.max_parallax_cosine = options_.max_parallax_cosine;
+    const std::optional<Eigen::Vector3d> p_world =
+        triangulate_checked(pair.T1_camera_world, k1.x, pair.T2_camera_world, k2.x, checks);
+    if (!p_world) return std::nullopt;
+    // The distance ratio must agree with the octave ratio, else the match is between different scales.
+    const double ratio_distance = (*p_world - pair.c2).norm() / (*p_world - pair.c1).norm();
+    const double ratio_octave = std::pow(scale_factor, k1.octave - k2.octave);
+    if (ratio_distance * ratio_factor < ratio_octave || ratio_distance > ratio_octave * ratio_factor) {
+      return std::nullopt;
+    }
+    return p_world;
+  };
+  std::vector<PairMatch> best_for2(pair.keypoints2);
+  std::vector<std::pair<int, std::size_t>> candidates;  // (distance, entry of free2)
+  for (const EpipolarPair::Keypoint& k1 : pair.free1) {
+    const Eigen::Vector3d line = E * k1.x.homogeneous();
+    const double line_norm = line.head<2>().norm();
+    if (!(line_norm > 0)) continue;
+    const std::uint8_t* d1 = pair.descriptors1.ptr<std::uint8_t>(k1.index);
+    // Candidates in order of descriptor distance; the nearest that the geometry accepts wins.
+    candidates.clear();
+    for (std::size_t f = 0; f < pair.free2.size(); ++f) {
+      const EpipolarPair::Keypoint& k2 = pair.free2[f];
+      const int distance = hamming_distance(d1, pair.descriptors2.ptr<std::uint8_t>(k2.index));
+      if (distance > detail::kStrictDistance) continue;
+      const double epipolar_pixels = std::abs(line.dot(k2.x.homogeneous())) / line_norm * focal;
+      if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * k2.sigma * k2.sigma) continue;
+      candidates.emplace_back(distance, f);
+    }
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [distance, f] : candidates) {
+      const EpipolarPair::Keypoint& k2 = pair.free2[f];
+      if (const std::optional<Eigen::Vector3d> p_world = reconstruct(k1, k2)) {
+        PairMatch& slot = best_for2[std::size_t(k2.index)];
+        if (distance < slot.distance) slot = {k1.index, distance, *p_world};
+        break;
+      }
+    }
+  }
+  return best_for2;
+}
+
+void LocalMapper::add_triangulated(KeyFrameId current, const EpipolarPair& pair, const std::vector<PairMatch>& matches) {
+  if (!map_.has_keyframe(current) || !map_.has_keyframe(pair.neighbour)) return;
+  for (std::size_t j = 0; j < matches.size(); ++j) {
+    const PairMatch& match = matches[j];
+    if (match.keypoint1 < 0) continue;
+    // Only this thread links existing keyframes' keypoints, so both are still free; checked all the same.
+    const MapPointId linked1 = map_.keyframe(current).map_points[std::size_t(match.keypoint1)];
+    const MapPointId linked2 = map_.keyframe(pair.neighbour).map_points[j];
+    if ((linked1 != kNoMapPoint && map_.has_point(linked1)) || (linked2 != kNoMapPoint && map_.has_point(linked2))) {
+      continue;
+    }
+    const MapPointId point = map_.add_map_point(match.p_world, current);
+    map_.add_observation(point, current, match.keypoint1);
+    map_.add_observation(point, pair.neighbour, int(j));
+    map_.update_descriptor(point);
+    map_.update_normal_and_depth(point);
+    recent_points_.push_back(point);
+  }
+}
 
 void LocalMapper::fuse_duplicates(KeyFrameId current) {
   const std::vector<KeyFrameId> neighbours = map_.best_covisible(current, std::size_t(options_.fusion_neighbours));

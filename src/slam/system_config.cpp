@@ -21,6 +21,7 @@ void require(bool ok, const char* name, T value, const char* range) {
 
 void SystemConfig::validate() const {
   require(segment_every >= 1 && segment_every <= 1000, "segment_every", segment_every, "in 1..1000");
+  require(new_points_wait_below >= 0, "new_points_wait_below", new_points_wait_below, ">= 0");
   if (asynchronous_segmentation && (deterministic || segment_every != 1)) {
     throw InputError("SystemConfig: asynchronous_segmentation needs deterministic off and segment_every 1");
   }

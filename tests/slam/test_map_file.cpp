@@ -4,6 +4,9 @@
 #include <iterator>
 #include <map>
 #include <random>
+#include <string>
+#include <system_error>
+#include <unistd.h>
 
 #include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
@@ -24,10 +27,20 @@ namespace {
 using Slam = System<NoSegmenter, NoRejector, CeresBackend>;
 constexpr std::size_t kHeader = 28;
 
+// One folder per process, removed when it ends: ctest runs the cases at once, each in its own process, and
+// each makes its maps.
+struct ScratchFolder {
+  fs::path path = fs::temp_directory_path() / ("maskslam_test_map_file_" + std::to_string(::getpid()));
+  ~ScratchFolder() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+};
+
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "maskslam_test_map_file";
-  fs::create_directories(dir);
-  return dir / name;
+  static const ScratchFolder folder;
+  fs::create_directories(folder.path);
+  return folder.path / name;
 }
 
 std::string read_bytes(const fs::path& path) {

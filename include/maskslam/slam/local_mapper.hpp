@@ -2,6 +2,8 @@
 
 #include <atomic>
 #include <functional>
+#include <mutex>
+#include <optional>
 #include <stop_token>
 #include <vector>
 
@@ -17,9 +19,9 @@ namespace maskslam {
 /// points that are rarely found, triangulation of new points with covisible keyframes, fusion of duplicate
 /// points, local bundle adjustment over the covisibility window and culling of redundant keyframes.
 ///
-/// Each step takes map.mutex() itself, and the bundle adjustment is solved with the mutex released (the
-/// problem is copied out and the result written back for the points and keyframes that still exist), so
-/// the tracker keeps running while the mapper optimises.
+/// Each step takes map.mutex() itself. The epipolar search of each keyframe pair and the bundle adjustment
+/// run with the mutex released (what they read is copied out, and the result written back for the points
+/// and keyframes that still exist), so the tracker keeps running while the mapper works.
 class LocalMapper {
  public:
   /// Called, with the map locked, just before a keyframe is culled; the tracker re-anchors the frames
@@ -50,7 +52,13 @@ class LocalMapper {
 
  private:
   void cull_recent_points(KeyFrameId current);
-  void triangulate_new_points(KeyFrameId current);
+  struct EpipolarPair;
+  struct PairMatch;
+  /// With the map locked by `lock`, which it releases while each keyframe pair is searched.
+  void triangulate_new_points(KeyFrameId current, std::unique_lock<std::mutex>& lock);
+  std::optional<EpipolarPair> epipolar_pair(KeyFrameId current, KeyFrameId neighbour) const;
+  std::vector<PairMatch> match_epipolar(const EpipolarPair& pair) const;
+  void add_triangulated(KeyFrameId current, const EpipolarPair& pair, const std::vector<PairMatch>& matches);
   void fuse_duplicates(KeyFrameId current);
   void local_bundle_adjustment(KeyFrameId current, const std::stop_token& stop);
   void cull_redundant_keyframes(KeyFrameId current);

@@ -189,8 +189,12 @@ class System {
       queue_.push_back(*keyframe);
       ++keyframes_handed_;
       queue_changed_.notify_one();
-      if (config_.wait_for_new_points) {
+      // The frames after a keyframe track against its new points; a frame that tracked many loses little
+      // going on without them (SystemConfig::new_points_wait_below).
+      if (config_.wait_for_new_points && result.tracked_points < config_.new_points_wait_below) {
+        const auto wait_start = std::chrono::steady_clock::now();
         points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_ || worker_error_; });
+        result.mapper_wait_ms = detail::milliseconds_since(wait_start);
       }
       if (worker_error_) std::rethrow_exception(worker_error_);
     }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include "maskslam/features/orb_extractor.hpp"
@@ -151,11 +152,14 @@ struct SystemConfig {
   /// --deterministic does; the results do not depend on it. The default runs the mapper on its own thread
   /// and segmentation beside extraction.
   bool deterministic = false;
-  /// Outside deterministic mode: a frame that makes a keyframe returns once the mapper has triangulated
-  /// that keyframe's new points; its local bundle adjustment still runs beside the frames that follow. Off,
-  /// as in ORB-SLAM, the tracker never waits for the mapper. Then, when frames come faster than the mapper
-  /// maps them, the tracker runs ahead of the points it needs (docs/slam.md, "Threads").
+  /// Outside deterministic mode a frame that makes a keyframe and tracked fewer than `new_points_wait_below`
+  /// points returns once the mapper has triangulated that keyframe's new points; its local bundle adjustment
+  /// still runs beside the frames that follow. Off, as in ORB-SLAM, the tracker never waits, and when frames
+  /// come faster than the mapper maps them a thin map runs out of the points it needs (docs/slam.md, "Threads").
   bool wait_for_new_points = true;
+  /// Tracked points from which a keyframe's frame returns without waiting; the default always waits, 0
+  /// never does.
+  int new_points_wait_below = std::numeric_limits<int>::max();
   /// Global bundle adjustment over the whole map when the run finishes.
   bool global_ba_at_finish = true;
   /// The ORB vocabulary (a file Vocabulary::save or `maskslam-vocab` wrote) that indexes the keyframes for

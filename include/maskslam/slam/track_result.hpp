@@ -70,6 +70,9 @@ struct TrackResult {
   double extraction_ms = 0.0;
   double tracking_ms = 0.0;
   double mapping_ms = 0.0;
+  /// Of total_ms: how long the frame, having made a keyframe, waited for the threaded mapper's new points
+  /// (SystemConfig::wait_for_new_points).
+  double mapper_wait_ms = 0.0;
 };
 
 }  // namespace maskslam
