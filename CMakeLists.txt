@@ -14,6 +14,7 @@ endif()
 option(MASKSLAM_BUILD_TESTS "Build the Catch2 tests" ${PROJECT_IS_TOP_LEVEL})
 option(MASKSLAM_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(MASKSLAM_BUILD_APPS "Build the command-line tools and examples" ${PROJECT_IS_TOP_LEVEL})
+option(MASKSLAM_BUILD_EXAMPLES "Build examples/ too (with MASKSLAM_BUILD_APPS)" ON)
 option(MASKSLAM_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(MASKSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MASKSLAM_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
@@ -83,6 +84,14 @@ add_library(maskslam_sim ${MASKSLAM_SIM_SOURCES})
 add_library(maskslam::sim ALIAS maskslam_sim)
 target_link_libraries(maskslam_sim PUBLIC maskslam PRIVATE $<BUILD_INTERFACE:maskslam_warnings>)
 set_target_properties(maskslam_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+if(MASKSLAM_SANITIZE)
+  # The worlds are the other tests' data: rendered instrumented they took most of the sanitizer pass (300 of
+  # the loop test's 430 s). So the library the tests and programs link renders uninstrumented, and test_sim
+  # checks the renderer in an instrumented copy of its own.
+  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=address,undefined)
+  add_library(maskslam_sim_checked ${MASKSLAM_SIM_SOURCES})
+  target_link_libraries(maskslam_sim_checked PUBLIC maskslam PRIVATE maskslam_warnings)
+endif()
 
 add_library(maskslam_app ${MASKSLAM_APP_SOURCES})
 add_library(maskslam::app ALIAS maskslam_app)
@@ -126,7 +135,9 @@ endfunction()
 
 if(MASKSLAM_BUILD_APPS)
   maskslam_add_programs(apps TRUE maskslam::app maskslam::sim)
-  maskslam_add_programs(examples FALSE maskslam::maskslam maskslam::sim)
+  if(MASKSLAM_BUILD_EXAMPLES)
+    maskslam_add_programs(examples FALSE maskslam::maskslam maskslam::sim)
+  endif()
 endif()
 
 if(MASKSLAM_BUILD_BENCH)

@@ -25,7 +25,11 @@ foreach(dir IN LISTS test_dirs)
     continue()
   endif()
   add_executable(test_${area} ${sources})
-  target_link_libraries(test_${area} PRIVATE maskslam::maskslam maskslam::sim maskslam::app maskslam_warnings
+  set(sim maskslam::sim)
+  if(area STREQUAL "sim" AND TARGET maskslam_sim_checked)
+    set(sim maskslam_sim_checked)  # the renderer under the sanitizers (CMakeLists.txt, maskslam_sim)
+  endif()
+  target_link_libraries(test_${area} PRIVATE maskslam::maskslam ${sim} maskslam::app maskslam_warnings
     maskslam_catch_main)
   target_compile_definitions(test_${area} PRIVATE
     MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -208,7 +208,8 @@ std::vector<LocalMapper::PairMatch> LocalMapper::match_epipolar(const EpipolarPa
   return best_for2;
 }
 
-void LocalMapper::add_triangulated(KeyFrameId current, const EpipolarPair& pair, const std::vector<PairMatch>& matches) {
+void LocalMapper::add_triangulated(KeyFrameId current, const EpipolarPair& pair,
+                                   const std::vector<PairMatch>& matches) {
   if (!map_.has_keyframe(current) || !map_.has_keyframe(pair.neighbour)) return;
   for (std::size_t j = 0; j < matches.size(); ++j) {
     const PairMatch& match = matches[j];

@@ -107,7 +107,8 @@ class LoopCloser {
   struct Correction;
   /// Closes the loop with the map locked by `lock`, which it releases while the essential graph solves;
   /// nothing when the map was cleared meanwhile.
-  std::optional<LoopClosure> correct(KeyFrameId current, const Candidate& candidate, std::unique_lock<std::mutex>& lock);
+  std::optional<LoopClosure> correct(KeyFrameId current, const Candidate& candidate,
+                                     std::unique_lock<std::mutex>& lock);
   void jump_to_loop(KeyFrameId current, const Candidate& candidate, Correction& correction);
   std::vector<std::pair<KeyFrameId, KeyFrameId>> fuse_loop(KeyFrameId current, const Candidate& candidate,
                                                            const Correction& correction);
