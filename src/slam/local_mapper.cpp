@@ -78,7 +78,7 @@ struct LocalMapper::EpipolarPair {
     int index = 0;
     Eigen::Vector2d x;  // normalized image coordinates
     int octave = 0;
-    double sigma = 1.0;  // scale_factor^octave
+    double sigma = 1.0;  // scale_factor^octave, for the epipolar test on kf2's side
   };
   KeyFrameId neighbour = 0;
   SE3d T1_camera_world;
@@ -141,8 +141,7 @@ std::optional<LocalMapper::EpipolarPair> LocalMapper::epipolar_pair(KeyFrameId c
   }
   for (std::size_t i = 0; i < kf1.keypoints.size(); ++i) {
     if (kf1.map_points[i] != kNoMapPoint && map_.has_point(kf1.map_points[i])) continue;
-    const int octave = kf1.keypoints[i].octave;
-    pair.free1.push_back({int(i), normalized_of(camera_, kf1.undistorted[i]), octave, std::pow(scale_factor, octave)});
+    pair.free1.push_back({int(i), normalized_of(camera_, kf1.undistorted[i]), kf1.keypoints[i].octave});
   }
   pair.descriptors1 = kf1.descriptors;
   pair.descriptors2 = kf2.descriptors;

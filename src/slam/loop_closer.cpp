@@ -11,6 +11,7 @@
 #include "map_bundle.hpp"
 #include "maskslam/features/matcher.hpp"
 #include "maskslam/geometry/sim3_solver.hpp"
+#include "maskslam/slam/elapsed.hpp"
 #include "point_fusion.hpp"
 #include "projection.hpp"
 
@@ -21,10 +22,6 @@ namespace {
 constexpr float kLoopSearchRadius = 10.0f;
 // The similarity's RANSAC is seeded, so loop closing is as repeatable as the rest of the pipeline.
 constexpr std::uint32_t kSim3Seed = 7;
-
-double milliseconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 // The keypoints of a keyframe that observe a map point, as a feature set of their own.
 struct MappedFeatures {
@@ -290,14 +287,14 @@ std::optional<LoopClosure> LoopCloser::correct(KeyFrameId current, const Candida
   const std::vector<std::pair<KeyFrameId, KeyFrameId>> new_links = fuse_loop(current, candidate, correction);
   loop_edges_.emplace_back(current, candidate.keyframe);
   build_essential_graph(current, candidate, new_links, correction);
-  closure.locked_ms = milliseconds_since(locked_since);
+  closure.locked_ms = detail::milliseconds_since(locked_since);
 
   // ORB-SLAM2 solves the essential graph with the map released too: the tracker goes on against the
   // neighbourhood already moved, and what it adds meanwhile follows the solution (apply_essential_graph).
   lock.unlock();
   const auto solve_start = std::chrono::steady_clock::now();
   const PoseGraphSummary solved = backend_.optimize_pose_graph(correction.graph);
-  closure.graph_ms = milliseconds_since(solve_start);
+  closure.graph_ms = detail::milliseconds_since(solve_start);
   closure.graph_initial_cost = solved.initial_cost;
   closure.graph_final_cost = solved.final_cost;
   lock.lock();
@@ -308,7 +305,7 @@ std::optional<LoopClosure> LoopCloser::correct(KeyFrameId current, const Candida
   }
   const auto relocked = std::chrono::steady_clock::now();
   apply_essential_graph(correction);
-  closure.locked_ms += milliseconds_since(relocked);
+  closure.locked_ms += detail::milliseconds_since(relocked);
   return closure;
 }
 

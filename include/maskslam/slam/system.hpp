@@ -42,6 +42,7 @@
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/camera.hpp"
 #include "maskslam/place/vocabulary.hpp"
+#include "maskslam/slam/elapsed.hpp"
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/local_mapper.hpp"
@@ -57,10 +58,6 @@
 namespace maskslam {
 
 namespace detail {
-
-inline double milliseconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
 
 /// Validates an image handed to System::track; throws InputError naming what is wrong.
 void check_track_input(const cv::Mat& image, double timestamp, const PinholeCamera& camera,
