@@ -43,6 +43,12 @@ MappedFeatures mapped_features(const Map& map, const KeyFrame& keyframe) {
 
 Sim3d similarity_of(const SE3d& T) { return Sim3d::from_se3(T); }
 
+std::map<KeyFrameId, SE3d> keyframe_poses(const Map& map) {
+  std::map<KeyFrameId, SE3d> poses;
+  for (const auto& [id, keyframe] : map.keyframes()) poses.emplace(id, keyframe.T_camera_world);
+  return poses;
+}
+
 // The rigid pose a similarity camera pose stands for in the map's (corrected) units: x_c = s (R x + t / s).
 SE3d rigid_of(const Sim3d& S) { return SE3d(S.quaternion(), S.translation() / S.scale()); }
 
@@ -423,8 +429,7 @@ void LoopCloser::apply_essential_graph(const Correction& correction) {
   // Keyframes take their optimised poses and every point follows the keyframe it is anchored to; what was
   // made while the graph solved follows its parent keyframe and its reference keyframe.
   const PoseGraphProblem& graph = correction.graph;
-  std::map<KeyFrameId, SE3d> solving;
-  for (const auto& [id, keyframe] : map_.keyframes()) solving.emplace(id, keyframe.T_camera_world);
+  const std::map<KeyFrameId, SE3d> solving = keyframe_poses(map_);
   std::vector<std::pair<MapPointId, Eigen::Vector3d>> moved;
   for (auto it = map_.points().begin(); it != map_.points().lower_bound(correction.first_new_point); ++it) {
     const auto& [id, point] = *it;
@@ -449,10 +454,15 @@ void LoopCloser::apply_essential_graph(const Correction& correction) {
       map_.keyframe(correction.node_ids[n]).T_camera_world = rigid_of(graph.nodes[n].S_camera_world);
     }
   }
-  map_.carry_along_correction(solving, correction.first_new_keyframe, correction.first_new_point);
   // Not the node's own scale: a keyframe's points mostly follow the older keyframes they are anchored to,
   // whose scale can differ from its own by a fifth next to the loop, and frames near it see those points.
-  map_.follow_scale_change(correction.depths_before);
+  settle(solving, correction.first_new_keyframe, correction.first_new_point, correction.depths_before);
+}
+
+void LoopCloser::settle(const std::map<KeyFrameId, SE3d>& before, KeyFrameId first_new_keyframe,
+                        MapPointId first_new_point, const std::map<KeyFrameId, double>& depths_before) {
+  map_.carry_along_correction(before, first_new_keyframe, first_new_point);
+  map_.follow_scale_change(depths_before);
   if (on_correction_) on_correction_(map_);
 }
 
@@ -497,15 +507,12 @@ void LoopCloser::merge_global_ba(bool wait) {
 void LoopCloser::merge(const GlobalBundle& global) {
   // The map was cleared (set aside, or a young map reset) while the problem solved: its keyframes are gone.
   if (global.generation != map_.generation()) return;
-  std::map<KeyFrameId, SE3d> before;
-  for (const auto& [id, keyframe] : map_.keyframes()) before.emplace(id, keyframe.T_camera_world);
+  const std::map<KeyFrameId, SE3d> before = keyframe_poses(map_);
   const std::map<KeyFrameId, double> depths_before = map_.median_depths();
   detail::apply_bundle(map_, global.bundle, global.summary);
   closures_[global.closure].global_ba = global.summary.usable;
   if (!global.summary.usable) return;
-  map_.carry_along_correction(before, global.first_new_keyframe, global.first_new_point);
-  map_.follow_scale_change(depths_before);
-  if (on_correction_) on_correction_(map_);
+  settle(before, global.first_new_keyframe, global.first_new_point, depths_before);
 }
 
 }  // namespace maskslam

@@ -115,6 +115,10 @@ class LoopCloser {
   void build_essential_graph(KeyFrameId current, const Candidate& candidate,
                              const std::vector<std::pair<KeyFrameId, KeyFrameId>>& new_links, Correction& correction);
   void apply_essential_graph(const Correction& correction);
+  /// After a correction, with the map locked: what was made meanwhile follows it (from the poses `before`),
+  /// frames follow the change of scale, and the tracker is told.
+  void settle(const std::map<KeyFrameId, SE3d>& before, KeyFrameId first_new_keyframe, MapPointId first_new_point,
+              const std::map<KeyFrameId, double>& depths_before);
   struct GlobalBundle;
   /// Builds the global bundle adjustment of the closure just made and solves it, inline or in the
   /// background; the map must not be locked.
