@@ -60,18 +60,6 @@ std::set<KeyFrameId> neighbourhood(const Map& map, KeyFrameId keyframe) {
   return group;
 }
 
-// The length of the keyframe path from `first` to `last` (by id), through the keyframes that still exist.
-double path_length(const Map& map, KeyFrameId first, KeyFrameId last) {
-  double length = 0.0;
-  std::optional<Eigen::Vector3d> previous;
-  for (auto it = map.keyframes().lower_bound(first); it != map.keyframes().end() && it->first <= last; ++it) {
-    const Eigen::Vector3d centre = it->second.camera_centre_world();
-    if (previous) length += (centre - *previous).norm();
-    previous = centre;
-  }
-  return length;
-}
-
 }  // namespace
 
 struct LoopCloser::GlobalBundle {
@@ -205,11 +193,12 @@ bool LoopCloser::verify(KeyFrameId current, KeyFrameId loop, Candidate& candidat
   if (!estimate.success) return false;
   // The synthetic worlds' textures repeat, and so do real ones (tiles, tissue, seabed): two views a few metres
   // apart along the path then match with a consistent similarity that would pull the current keyframe back
-  // onto the old one. A true loop corrects drift, a small part of the way travelled since the loop keyframe.
+  // onto the old one. A true loop corrects drift, a small part of the way that ties the two in the map: the
+  // way travelled since the loop keyframe in a first lap, only the way round the place on a revisit.
   const Eigen::Vector3d corrected_centre =
       (estimate.S_12 * similarity_of(kf2.T_camera_world)).inverse().translation();
   if ((corrected_centre - kf1.camera_centre_world()).norm() >
-      options_.max_correction_ratio * path_length(map_, loop, current)) {
+      options_.max_correction_ratio * map_.tied_distance(loop, current, loop_edges_)) {
     return false;
   }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <queue>
 #include <set>
 #include <string>
 
@@ -245,6 +247,42 @@ std::vector<KeyFrameId> Map::children(KeyFrameId keyframe_id) const {
     if (kf.has_parent && kf.parent == keyframe_id) ids.push_back(id);
   }
   return ids;
+}
+
+double Map::tied_distance(KeyFrameId from, KeyFrameId to,
+                         const std::vector<std::pair<KeyFrameId, KeyFrameId>>& loop_edges) const {
+  if (!has_keyframe(from) || !has_keyframe(to)) return std::numeric_limits<double>::infinity();
+  std::map<KeyFrameId, std::vector<KeyFrameId>> edges;
+  const auto tie = [&](KeyFrameId a, KeyFrameId b) {
+    if (a == b || !has_keyframe(a) || !has_keyframe(b)) return;
+    edges[a].push_back(b);
+    edges[b].push_back(a);
+  };
+  for (const auto& [id, kf] : keyframes_) {
+    for (const auto& [other, shared] : kf.covisibility) tie(id, other);
+    if (kf.has_parent) tie(id, kf.parent);
+  }
+  for (const auto& [a, b] : loop_edges) tie(a, b);
+
+  std::map<KeyFrameId, double> distance{{from, 0.0}};
+  using Entry = std::pair<double, KeyFrameId>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  open.emplace(0.0, from);
+  while (!open.empty()) {
+    const auto [d, id] = open.top();
+    open.pop();
+    if (id == to) return d;
+    if (d > distance[id]) continue;
+    const Eigen::Vector3d centre = keyframe(id).camera_centre_world();
+    for (KeyFrameId next : edges[id]) {
+      const double through = d + (keyframe(next).camera_centre_world() - centre).norm();
+      const auto [it, first] = distance.emplace(next, through);
+      if (!first && through >= it->second) continue;
+      it->second = through;
+      open.emplace(through, next);
+    }
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 void Map::update_descriptor(MapPointId point_id) {

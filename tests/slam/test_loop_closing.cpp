@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -61,6 +62,10 @@ struct LoopRun {
   int graph_solves = 0;
   int graph_solves_with_map_free = 0;
   double longest_track_ms = 0.0;
+  /// The map's keyframes when each lap of drive_laps() began, and at the end.
+  std::vector<std::size_t> keyframes_at_lap;
+  /// Of the map points that the last lap's keyframes observe, the share that earlier laps' keyframes observe too.
+  double last_lap_old_points = 0.0;
 };
 
 struct Shot {
@@ -78,20 +83,34 @@ class Circuit {
   static constexpr int kLap = 300;
   static constexpr int kSecondLap = 40;
 
-  Circuit() : world_(make_world("endoscope", lap_options(false))) {
+  Circuit() : world_(make_world("endoscope", lap_options(false))), lap_(kLap) {
     const World second = make_world("endoscope", lap_options(true));
     for (int i = 0; i < kLap; ++i) shots_.push_back(shot(world_.render(i)));
     for (int i = 0; i < kSecondLap; ++i) shots_.push_back(shot(second.render(i)));
-    for (int i = 1; i < kLap; ++i) {
-      lap_length_ += (world_.T_world_camera(i).translation() - world_.T_world_camera(i - 1).translation()).norm();
-    }
+    measure_lap();
+  }
+  // One lap of the given endoscope circuit and nothing more, for drive_laps().
+  explicit Circuit(const WorldOptions& lap) : world_(make_world("endoscope", lap)), lap_(lap.frames) {
+    for (int i = 0; i < lap_; ++i) shots_.push_back(shot(world_.render(i)));
+    measure_lap();
   }
 
   double lap_length() const { return lap_length_; }
   // The last second of the first lap: the start comes back into view.
-  double start_in_view() const { return world_.timestamp(kLap - 30); }
+  double start_in_view() const { return world_.timestamp(lap_ - 30); }
 
   LoopRun drive(bool loop_closing, bool deterministic, const SystemConfig& preset = {}) const {
+    return run(loop_closing, deterministic, preset, kLap + kSecondLap, [&](int k) { return shots_[std::size_t(k)]; });
+  }
+
+  // The first lap driven `laps` times over, deterministically.
+  LoopRun drive_laps(int laps, const SystemConfig& preset) const {
+    return run(true, true, preset, laps * lap_, [&](int k) { return shots_[std::size_t(k % lap_)]; });
+  }
+
+ private:
+  template <typename ShotOf>
+  LoopRun run(bool loop_closing, bool deterministic, const SystemConfig& preset, int frames, ShotOf shot_of) const {
     SystemConfig config = deterministic_config(world_, 1000, preset);
     config.loop.enabled = loop_closing;
     config.deterministic = deterministic;
@@ -99,8 +118,9 @@ class Circuit {
     const auto probe = slam.backend().probe;
     probe->map_mutex = &slam.map().mutex();
     LoopRun run;
-    for (int k = 0; k < kLap + kSecondLap; ++k) {
-      const Shot& frame = shots_[std::size_t(k)];
+    for (int k = 0; k < frames; ++k) {
+      if (k % lap_ == 0) run.keyframes_at_lap.push_back(keyframe_count(slam));
+      const Shot frame = shot_of(k);
       const double timestamp = world_.timestamp(k);
       run.ground_truth.push_back({timestamp, frame.T_world_camera});
       const auto start = std::chrono::steady_clock::now();
@@ -109,9 +129,11 @@ class Circuit {
       run.longest_track_ms = std::max(run.longest_track_ms, took.count());
       run.tracked_after_init += result.state == TrackingState::Ok;
       run.frames_after_init += run.tracked_after_init > 0;
-      run.second_lap_tracked += k >= kLap && result.state == TrackingState::Ok;
+      run.second_lap_tracked += k >= lap_ && result.state == TrackingState::Ok;
     }
     slam.finish();
+    run.keyframes_at_lap.push_back(keyframe_count(slam));
+    run.last_lap_old_points = old_point_share(slam.map(), world_.timestamp((frames - 1) / lap_ * lap_));
     run.loops = slam.loop_closer().closures();
     run.trajectory = slam.trajectory();
     run.keyframes = slam.keyframe_trajectory();
@@ -120,7 +142,28 @@ class Circuit {
     return run;
   }
 
- private:
+  template <typename Slam>
+  static std::size_t keyframe_count(const Slam& slam) {
+    std::lock_guard lock(slam.map().mutex());
+    return slam.map().keyframe_count();
+  }
+
+  // Of the points the keyframes from `since` on observe, the share that a keyframe from before also observes.
+  static double old_point_share(const Map& map, double since) {
+    std::size_t points = 0, old = 0;
+    for (const auto& [id, keyframe] : map.keyframes()) {
+      if (keyframe.timestamp < since) continue;
+      for (MapPointId point : keyframe.map_points) {
+        if (point == kNoMapPoint || !map.has_point(point)) continue;
+        ++points;
+        const auto& seen_by = map.point(point).observations;
+        old += std::any_of(seen_by.begin(), seen_by.end(),
+                           [&](const auto& observation) { return map.keyframe(observation.first).timestamp < since; });
+      }
+    }
+    return points == 0 ? 0.0 : double(old) / double(points);
+  }
+
   static WorldOptions lap_options(bool second) {
     WorldOptions options = small_world(kLap, true);
     options.width = 640;
@@ -137,7 +180,14 @@ class Circuit {
 
   static Shot shot(const RenderedFrame& frame) { return {frame.image, frame.mask, frame.T_world_camera}; }
 
+  void measure_lap() {
+    for (int i = 1; i < lap_; ++i) {
+      lap_length_ += (world_.T_world_camera(i).translation() - world_.T_world_camera(i - 1).translation()).norm();
+    }
+  }
+
   World world_;
+  int lap_ = 0;
   std::vector<Shot> shots_;
   double lap_length_ = 0.0;
 };
@@ -238,4 +288,41 @@ TEST_CASE("Loop closing with endoscope_config() tracks the whole circuit and clo
   CHECK(preset.tracked_after_init == preset.frames_after_init);
   CHECK(preset.loops.size() == 1);
   CHECK(ate_rmse(preset) < 0.01 * lap.lap_length());
+}
+
+TEST_CASE("Loop closing: lap after lap, the map is re-used and only true loops close", "[system][loop][accuracy]") {
+  // The loop table's masked endoscope circuit (seed 11, 600 frames a lap), whose tissue texture repeats: in
+  // the fourth lap keyframes 4 s apart on the path match with a consistent similarity. Bounded by the way
+  // travelled since the loop keyframe (two laps), that correction was taken, and the run ended at an ATE of
+  // 0.072; the map re-used on revisits ties the two places 4 s apart, too close for such a correction.
+  constexpr int kLaps = 4;
+  WorldOptions options;
+  options.seed = 11;
+  options.path = CameraPath::Loop;
+  const Circuit lap(options);
+  const LoopRun laps = lap.drive_laps(kLaps, endoscope_config());
+  INFO("ATE " << ate_rmse(laps) << " with " << laps.loops.size() << " loops, one lap " << lap.lap_length()
+              << "; " << laps.tracked_after_init << " of " << laps.frames_after_init << " frames tracked");
+  for (std::size_t k = 0; k < laps.keyframes_at_lap.size(); ++k) {
+    UNSCOPED_INFO("keyframes at the start of lap " << k << ": " << laps.keyframes_at_lap[k]);
+  }
+  const auto true_centre = [&](double timestamp) {
+    const auto frame = std::min_element(laps.ground_truth.begin(), laps.ground_truth.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.timestamp - timestamp) < std::abs(b.timestamp - timestamp);
+    });
+    return frame->T_world_camera.translation();
+  };
+  REQUIRE(!laps.loops.empty());
+  for (const LoopClosure& loop : laps.loops) {
+    const double apart = (true_centre(loop.current_timestamp) - true_centre(loop.loop_timestamp)).norm();
+    INFO("loop " << loop.current << " at " << loop.current_timestamp << " s with " << loop.loop << " at "
+                 << loop.loop_timestamp << " s: " << apart << " m apart, scale " << loop.S_current_loop.scale());
+    CHECK(apart < 0.1 * lap.lap_length());
+  }
+  CHECK(laps.tracked_after_init >= laps.frames_after_init - 2);
+  CHECK(ate_rmse(laps) < 0.01 * lap.lap_length());
+  // The last lap observes the map the first laps made, and adds few keyframes of its own.
+  CHECK(laps.last_lap_old_points > 0.8);
+  const std::size_t first_lap = laps.keyframes_at_lap[1];
+  CHECK(laps.keyframes_at_lap[kLaps] - laps.keyframes_at_lap[kLaps - 1] < first_lap / 2);
 }

@@ -1,5 +1,6 @@
 #include <Eigen/Geometry>
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "maskslam/error.hpp"
 #include "maskslam/slam/map.hpp"
@@ -62,6 +63,33 @@ TEST_CASE("Map keeps only the strongest edge below the sharing threshold", "[map
   map.update_covisibility(c);
   CHECK(map.keyframe(c).covisibility == std::map<KeyFrameId, int>{{b, 6}});
   CHECK(map.keyframe(c).parent == b);
+}
+
+TEST_CASE("The tied distance follows the shortest chain of covisibility, spanning-tree and loop edges", "[map]") {
+  // Eight keyframes round a circle of radius 1, each sharing points with the next: a lap of chords.
+  Map map;
+  std::vector<KeyFrameId> ring;
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * 3.14159265358979 * k / 8;
+    ring.push_back(map.add_keyframe(make_keyframe(100, {std::cos(a), std::sin(a), 0})));
+  }
+  for (int k = 0; k + 1 < 8; ++k) share_points(map, {ring[std::size_t(k)], ring[std::size_t(k + 1)]}, 50 * (k % 2), 20);
+  for (KeyFrameId id : ring) map.update_covisibility(id);
+  const double chord = 2 * std::sin(3.14159265358979 / 8);
+  CHECK(map.tied_distance(ring[0], ring[0]) == 0.0);
+  CHECK(map.tied_distance(ring[0], ring[7]) == Approx(7 * chord));
+  CHECK(map.tied_distance(ring[7], ring[0]) == Approx(7 * chord));
+  // A loop edge ties the ends: the way round is then one chord, and to the middle four either way.
+  CHECK(map.tied_distance(ring[0], ring[7], {{ring[7], ring[0]}}) == Approx(chord));
+  CHECK(map.tied_distance(ring[1], ring[6], {{ring[7], ring[0]}}) == Approx(3 * chord));
+  // Points seen from both ends tie them as a loop edge does.
+  share_points(map, {ring[0], ring[7]}, 80, 20);
+  map.update_covisibility(ring[7]);
+  CHECK(map.tied_distance(ring[0], ring[7]) == Approx(chord));
+  // A keyframe that shares nothing and has no parent is tied to nothing.
+  const KeyFrameId alone = map.add_keyframe(make_keyframe(100, {5, 5, 0}));
+  CHECK(std::isinf(map.tied_distance(ring[0], alone)));
+  CHECK(std::isinf(map.tied_distance(ring[0], alone + 1)));
 }
 
 TEST_CASE("Erasing a keyframe removes its observations and re-parents its children", "[map]") {

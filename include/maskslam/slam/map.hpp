@@ -5,6 +5,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "maskslam/place/keyframe_database.hpp"
@@ -50,6 +51,13 @@ class Map {
   std::vector<KeyFrameId> best_covisible(KeyFrameId keyframe, std::size_t n) const;
   std::vector<KeyFrameId> covisible_at_least(KeyFrameId keyframe, int min_shared) const;
   std::vector<KeyFrameId> children(KeyFrameId keyframe) const;
+  /// The length of the shortest chain of keyframes tying `from` to `to`: covisibility, spanning-tree and the
+  /// given loop edges, each as long as the distance between its two camera centres; infinite if there is none
+  /// or either is not in the map. Drift builds up only along what the map has not tied together, so this
+  /// bounds what a true loop corrects: on a revisit that re-observes the old points, a place a little further
+  /// on is that far away, however many laps the keyframes have made since.
+  double tied_distance(KeyFrameId from, KeyFrameId to,
+                       const std::vector<std::pair<KeyFrameId, KeyFrameId>>& loop_edges = {}) const;
 
   /// The keyframe a point moves with when keyframes are corrected: the one that made it, while it still
   /// observes it, or else its oldest observer; none for a point no keyframe observes.

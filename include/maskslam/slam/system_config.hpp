@@ -108,9 +108,9 @@ struct LoopClosingOptions {
   int min_sim3_inliers = 20;
   /// Matches of the loop keyframe's neighbourhood, projected with the similarity, needed to accept the loop.
   int min_loop_matches = 40;
-  /// A loop may move the current keyframe by at most this fraction of the keyframe path travelled since the
-  /// loop keyframe. Repeated texture makes places a few metres apart match with a consistent similarity; on the
-  /// synthetic worlds such false loops asked for 91-98 % of the way travelled, the true one for 1 %.
+  /// A loop may move the current keyframe by at most this fraction of the distance that ties it to the loop
+  /// keyframe in the map (Map::tied_distance). Repeated texture makes places a few metres apart match with a
+  /// consistent similarity; on the synthetic worlds such false loops asked for 91-98 % of it, the true one 1 %.
   double max_correction_ratio = 0.2;
   /// Covisibility weight (shared points) from which an edge joins the essential graph (ORB-SLAM: 100).
   int essential_min_shared = 100;
