@@ -313,8 +313,10 @@ class Tracer {
         origin_(T_world_camera.translation()),
         settings_(settings),
         bins_(scene.solids, camera, T_world_camera.inverse()),
-        inv_half_diagonal_sq_(4.0 / (static_cast<double>(camera.width) * camera.width +
-                                     static_cast<double>(camera.height) * camera.height)) {}
+        inv_half_diagonal_sq_(settings.vignetting_half_diagonal > 0
+                                  ? 1.0 / (settings.vignetting_half_diagonal * settings.vignetting_half_diagonal)
+                                  : 4.0 / (static_cast<double>(camera.width) * camera.width +
+                                           static_cast<double>(camera.height) * camera.height)) {}
 
   // The pixel (px, py) decides the solids tested; (x, y) is the sample position; `hint` is a nearby ray's
   // environment distance (0: none).

@@ -159,6 +159,9 @@ bool moving_instance(int instance);
 struct RenderSettings {
   bool antialias = true;
   bool vignetting = true;
+  // Half the diagonal, in pixels, at which vignetting reaches its 30 %; 0: the camera's image's. A canvas
+  // wider than the output image (lens distortion) keeps the output image's.
+  double vignetting_half_diagonal = 0.0;
   bool shade = true;  // false: ids only (the dynamic-fraction controller's low-resolution passes)
   UntrustedPredicate untrusted = moving_instance;
   // For id passes without antialiasing: the `environment` of an earlier render of the same frame with the
@@ -233,6 +236,9 @@ class SceneModel {
   WorldOptions options_;
   PinholeCamera camera_;
 };
+
+// InputError for a world name other than endoscope, driving and underwater.
+[[noreturn]] void unknown_world(const std::string& kind);
 
 std::shared_ptr<const SceneModel> make_endoscope_model(const WorldOptions& options);
 std::shared_ptr<const SceneModel> make_driving_model(const WorldOptions& options);

@@ -8,6 +8,7 @@
 #include "maskslam/sim/driving_world.hpp"
 #include "maskslam/sim/endoscope_world.hpp"
 #include "maskslam/sim/underwater_world.hpp"
+#include "camera_effects.hpp"
 #include "render_core.hpp"
 
 namespace maskslam {
@@ -35,18 +36,18 @@ double fraction_of(const cv::Mat& instances, detail::UntrustedPredicate predicat
   return static_cast<double>(count) / static_cast<double>(instances.total());
 }
 
-detail::RenderBuffers render_at(const detail::SceneModel& model, double t, const SE3d& T_world_camera, double reach,
-                                const detail::RenderSettings& settings) {
+detail::RenderBuffers render_at(const detail::SceneModel& model, const PinholeCamera& camera, double t,
+                                const SE3d& T_world_camera, double reach, const detail::RenderSettings& settings) {
   const auto scene = model.build_scene(t, T_world_camera, reach);
-  return detail::render_scene(*scene, model.camera(), T_world_camera, settings);
+  return detail::render_scene(*scene, camera, T_world_camera, settings);
 }
 
 // Replaces the image rendered at time t by the mean over the exposure centred on t. Accumulating in double
 // keeps a scene that does not change over the exposure bit-identical to the unblurred render. Pixels that
 // are trusted at t but show an untrusted instance at another instant take that instance, so the mask covers
 // the whole smear.
-void blur_over_exposure(const detail::SceneModel& model, double t, double reach, const detail::RenderSettings& settings,
-                        detail::RenderBuffers& buffers) {
+void blur_over_exposure(const detail::SceneModel& model, const PinholeCamera& camera, double t, double reach,
+                        const detail::RenderSettings& settings, detail::RenderBuffers& buffers) {
   const WorldOptions& options = model.options();
   cv::Mat sum;
   buffers.image.convertTo(sum, CV_64FC3);
@@ -54,7 +55,8 @@ void blur_over_exposure(const detail::SceneModel& model, double t, double reach,
   for (int k = 0; k < kExposureSamples; ++k) {
     const double offset = (static_cast<double>(k) / (kExposureSamples - 1) - 0.5) * options.exposure / options.fps;
     if (offset == 0.0) continue;
-    const detail::RenderBuffers sub = render_at(model, t + offset, model.T_world_camera_at(t + offset), reach, settings);
+    const detail::RenderBuffers sub =
+        render_at(model, camera, t + offset, model.T_world_camera_at(t + offset), reach, settings);
     cv::Mat sub_image;
     sub.image.convertTo(sub_image, CV_64FC3);
     sum += sub_image;
@@ -92,17 +94,37 @@ void WorldOptions::validate() const {
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) reject("noise_sigma", noise_sigma, "finite and >= 0");
   if (!(camera_speed >= 0 && camera_speed <= 1)) reject("camera_speed", camera_speed, "in [0, 1]");
   if (!(exposure > 0 && exposure <= 1)) reject("exposure", exposure, "in (0, 1]");
+  // The gain stays positive (at most 0.9 below 1), and channels drift apart by at most half.
+  if (!(gain_amplitude >= 0 && gain_amplitude <= 0.9)) reject("gain_amplitude", gain_amplitude, "in [0, 0.9]");
+  if (!(white_balance_amplitude >= 0 && white_balance_amplitude <= 0.5))
+    reject("white_balance_amplitude", white_balance_amplitude, "in [0, 0.5]");
+  if (!(gain_period >= 0.1 && gain_period <= 10000)) reject("gain_period", gain_period, "in [0.1, 10000]");
+  if (!(defocus_radius >= 0 && defocus_radius <= 20)) reject("defocus_radius", defocus_radius, "in [0, 20]");
+  if (!(focus_distance >= 0) || !std::isfinite(focus_distance))
+    reject("focus_distance", focus_distance, "finite and >= 0");
+  const struct {
+    const char* name;
+    double value;
+  } coefficients[] = {{"distortion.k1", distortion.k1}, {"distortion.k2", distortion.k2}, {"distortion.p1", distortion.p1},
+                      {"distortion.p2", distortion.p2}, {"distortion.k3", distortion.k3}};
+  // Only a bound against nonsense: whether the lens maps every pixel to one ray depends on the world's focal
+  // length, which the world checks.
+  for (const auto& c : coefficients) {
+    if (!(c.value >= -1 && c.value <= 1)) reject(c.name, c.value, "in [-1, 1]");
+  }
+  if (jpeg_quality < 0 || jpeg_quality > 100) reject("jpeg_quality", jpeg_quality, "in [1, 100] (0: none)");
   // Only a bound against nonsense: whether the shifted camera stays in free space is the caller's to choose
   // (the endoscope's lumen is 4 cm across, the road several metres).
   const double offset = camera_offset.allFinite() ? camera_offset.cwiseAbs().maxCoeff() : camera_offset.sum();
   if (!(offset <= 10)) reject("camera_offset", offset, "finite and within 10 m in each axis");
 }
 
-World::World(std::shared_ptr<const detail::SceneModel> model) : model_(std::move(model)) {}
+World::World(std::shared_ptr<const detail::SceneModel> model)
+    : model_(std::move(model)), lens_(detail::make_lens_map(model_->camera(), model_->options().distortion)) {}
 
 const std::string& World::name() const { return model_->name(); }
 const WorldOptions& World::options() const { return model_->options(); }
-const PinholeCamera& World::camera() const { return model_->camera(); }
+const PinholeCamera& World::camera() const { return lens_ ? lens_->distorted : model_->camera(); }
 int World::frame_count() const { return model_->options().frames; }
 double World::timestamp(int frame) const { return model_->time(frame); }
 
@@ -169,18 +191,27 @@ RenderedFrame World::render(int frame) const {
   settings.antialias = options.antialias;
   settings.vignetting = options.vignetting;
   settings.untrusted = model_->untrusted();
-  detail::RenderBuffers buffers = render_at(*model_, out.timestamp, out.T_world_camera, reach, settings);
-  if (options.motion_blur) blur_over_exposure(*model_, out.timestamp, reach, settings, buffers);
+  const PinholeCamera& canvas = lens_ ? lens_->canvas : model_->camera();
+  if (lens_) settings.vignetting_half_diagonal = 0.5 * std::hypot(options.width, options.height);
+  detail::RenderBuffers buffers = render_at(*model_, canvas, out.timestamp, out.T_world_camera, reach, settings);
+  if (options.motion_blur) blur_over_exposure(*model_, canvas, out.timestamp, reach, settings, buffers);
+  // Defocus before the lens resampling: it reads the canvas depth of the same pixels.
+  if (options.defocus_radius > 0) detail::apply_defocus(options, buffers.depth, buffers.image);
+  if (lens_) detail::apply_lens(*lens_, buffers);
+  if (options.gain_amplitude > 0 || options.white_balance_amplitude > 0) {
+    cv::multiply(buffers.image, cv::Scalar(camera_gain(options, out.timestamp)), buffers.image);
+  }
   if (options.noise_sigma > 0) {
     // Serial and seeded per frame, so noise does not depend on the thread count or the rendering order.
-    const std::uint64_t seed = options.noise_seed != 0 ? options.noise_seed : options.seed;
-    cv::RNG rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);
+    cv::RNG rng(detail::camera_seed(options) * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frame) + 1);
     cv::Mat noise(buffers.image.size(), CV_32FC3);
     rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(options.noise_sigma));
     buffers.image += noise;
   }
   buffers.image.convertTo(out.image, CV_8UC3);
   model_->decorate(frame, out.T_world_camera, out.image, buffers.instances);
+  // After the overlays: a recorder burns them in before it compresses.
+  if (options.jpeg_quality > 0) detail::apply_jpeg(options.jpeg_quality, out.image);
   out.instances = buffers.instances;
   out.depth = buffers.depth;
   out.depth.setTo(0.0f, out.instances < kStaticInstance);
@@ -200,8 +231,16 @@ World make_world(const std::string& kind, const WorldOptions& options) {
   if (kind == "endoscope") return EndoscopeWorld(options);
   if (kind == "driving") return DrivingWorld(options);
   if (kind == "underwater") return UnderwaterWorld(options);
+  detail::unknown_world(kind);
+}
+
+namespace detail {
+
+void unknown_world(const std::string& kind) {
   throw InputError("unknown world '" + kind + "' (expected endoscope, driving or underwater)");
 }
+
+}  // namespace detail
 
 EndoscopeWorld::EndoscopeWorld(const WorldOptions& options)
     : World((options.validate(), detail::make_endoscope_model(options))) {}

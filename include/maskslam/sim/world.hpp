@@ -14,6 +14,12 @@
 // Rendering is a pure function of (options, frame index): the same options give byte-identical frames in
 // any order and with any number of threads.
 //
+// The camera model after ray casting, in the order a camera applies it: motion blur over the exposure,
+// defocus, lens distortion, auto-exposure gain and white-balance drift, sensor noise, 8-bit quantisation,
+// burnt-in overlays, JPEG compression. Each is off by default; with_look(options, world, Look::Real) sets a
+// world's preset of them. The ground truth (pose, depth, instances, mask) stays that of the rays the image's
+// pixels show: defocus and compression change colours only, distortion resamples every buffer alike.
+//
 // Instance ids: kStaticInstance (0) is static structure; positive ids are moving objects;
 // kNoSurfaceInstance marks pixels without usable structure (sky, open water, seabed too dim or too far to
 // show texture) and kOverlayInstance burnt-in text. Depth is 0 wherever the id is negative.
@@ -36,6 +42,13 @@ inline constexpr int kOverlayInstance = -2;
 /// Open: the camera travels once along the world's route. Loop: it goes round a closed circuit and its
 /// last frame is one step before the first pose, so a loop closer sees the start again.
 enum class CameraPath { Open, Loop };
+
+/// OpenCV's radial-tangential distortion coefficients (see PinholeCamera).
+struct LensDistortion {
+  double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+  /// True when any coefficient is non-zero.
+  bool any() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+};
 
 /// Parameters shared by every world. Lengths in metres, times in seconds.
 struct WorldOptions {
@@ -82,6 +95,25 @@ struct WorldOptions {
   double exposure = 0.5;
   /// Supersample pixels on silhouettes and depth edges.
   bool antialias = true;
+  /// Auto-exposure: every channel is multiplied by 1 + gain_amplitude w(t), w a smooth seeded wave in [-1, 1]
+  /// (camera_gain); in [0, 0.9], 0 for none. Seeded like the noise (noise_seed, else seed).
+  double gain_amplitude = 0.0;
+  /// White-balance drift: channel c further by 1 + white_balance_amplitude w_c(t), an independent wave per
+  /// channel; in [0, 0.5], 0 for none.
+  double white_balance_amplitude = 0.0;
+  /// The longest period of the gain waves in seconds, in [0.1, 10000]; shorter terms at 1/2.3 and 1/5.1 of it.
+  double gain_period = 8.0;
+  /// Defocus: a disc blur of this radius in pixels, in [0, 20]; 0 for none.
+  double defocus_radius = 0.0;
+  /// Focus distance in metres, >= 0. 0 blurs every pixel by defocus_radius; otherwise a pixel at z-depth d is
+  /// blurred by defocus_radius |1 - focus_distance / d| (a thin lens; defocus_radius is the blur at
+  /// infinity), at most twice defocus_radius; pixels without depth count as at infinity.
+  double focus_distance = 0.0;
+  /// The images are rendered through this lens; World::camera() and camera.yaml carry it. Each coefficient
+  /// within [-1, 1]; the world refuses (InputError) a distortion that does not map every pixel to one ray.
+  LensDistortion distortion;
+  /// JPEG quality in [1, 100] the image is compressed at (in memory, image only); 0 for none.
+  int jpeg_quality = 0;
 
   /// Throws InputError naming the first bad value.
   void validate() const;
@@ -106,6 +138,7 @@ struct RenderedFrame {
 
 namespace detail {
 class SceneModel;
+struct LensMap;
 }
 
 /// A synthetic world; copies share the (immutable) scene. Construct one of EndoscopeWorld, DrivingWorld,
@@ -115,7 +148,7 @@ class World {
   /// "endoscope", "driving" or "underwater".
   const std::string& name() const;
   const WorldOptions& options() const;
-  /// Undistorted intrinsics of the rendered images.
+  /// Intrinsics of the rendered images, with options().distortion as their distortion coefficients.
   const PinholeCamera& camera() const;
   int frame_count() const;
   /// index / fps.
@@ -134,9 +167,21 @@ class World {
   double choose_reach(int frame, const SE3d& T_world_camera) const;
 
   std::shared_ptr<const detail::SceneModel> model_;
+  std::shared_ptr<const detail::LensMap> lens_;  // null without distortion
 };
 
 /// Builds the world named `kind` ("endoscope", "driving", "underwater"); InputError for any other name.
 World make_world(const std::string& kind, const WorldOptions& options);
+
+/// The per-channel (B, G, R) gain of the auto-exposure and white-balance drift at time t (1, 1, 1 without).
+cv::Vec3d camera_gain(const WorldOptions& options, double t);
+
+/// Camera looks: Clean, the options as given (by default today's clean renders); Real, a world's preset of
+/// sensor noise, motion blur, defocus, gain drift, lens distortion and JPEG (docs/worlds.md lists them).
+enum class Look { Clean, Real };
+
+/// `options` with the camera effects of `look` for the world `kind` set (Clean: unchanged); InputError for
+/// an unknown world.
+WorldOptions with_look(WorldOptions options, const std::string& kind, Look look);
 
 }  // namespace maskslam
