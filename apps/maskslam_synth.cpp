@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -18,18 +20,51 @@ constexpr const char* kUsage =
     "usage: maskslam-synth --world endoscope|driving|underwater --frames N --seed S --out DIR\n"
     "                      [--width W --height H --fps F] [--dynamic-fraction X | --static]\n"
     "                      [--path open|loop] [--objects N] [--object-speed X] [--object-size X]\n"
-    "                      [--noise SIGMA] [--no-overlay] [--no-vignetting] [--motion-blur [--exposure X]]\n"
-    "                      [--preview FRAME PNG]\n"
+    "                      [--look clean|real] [--noise SIGMA] [--no-overlay] [--no-vignetting]\n"
+    "                      [--motion-blur | --no-motion-blur] [--exposure X] [--gain A] [--white-balance A]\n"
+    "                      [--gain-period S] [--defocus R] [--focus D] [--distortion K1,K2,P1,P2[,K3]]\n"
+    "                      [--jpeg Q] [--preview FRAME PNG]\n"
     "Same arguments give byte-identical output. --static: the same camera path without moving objects.\n"
     "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
+    "--look: clean (default) renders without camera effects; real sets the world's preset of noise, motion\n"
+    "  blur, defocus, gain drift, lens distortion and JPEG (docs/worlds.md); the flags below override it.\n"
     "--motion-blur: average five instants over the exposure (X of the frame interval, default 0.5).\n"
+    "--gain A, --white-balance A: auto-exposure and per-channel drift amplitudes; --gain-period S seconds.\n"
+    "--defocus R: disc blur of R pixels (at infinity with --focus D metres); --jpeg Q: quality 1..100, 0 none.\n"
+    "--distortion: OpenCV's k1,k2,p1,p2[,k3], written to camera.yaml; ground truth resampled alike.\n"
     "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
+
+// The five coefficients of --distortion, comma-separated (k3 optional).
+maskslam::LensDistortion parse_distortion(const std::string& flag, const std::string& value) {
+  std::vector<double> numbers;
+  std::stringstream list(value);
+  for (std::string item; std::getline(list, item, ',');) numbers.push_back(maskslam::parse_number(flag, item));
+  if (numbers.size() != 4 && numbers.size() != 5) throw maskslam::UsageError(flag + ": '" + value + "' is not K1,K2,P1,P2[,K3]");
+  numbers.resize(5, 0.0);
+  return {numbers[0], numbers[1], numbers[2], numbers[3], numbers[4]};
+}
+
+// The look's preset goes under every other flag, whatever their order, so it is found first.
+maskslam::WorldOptions look_options(int argc, char** argv) {
+  std::string world;
+  maskslam::Look look = maskslam::Look::Clean;
+  for (int i = 1; i + 1 < argc; ++i) {
+    const std::string flag = argv[i];
+    if (flag == "--world") world = argv[i + 1];
+    if (flag != "--look") continue;
+    const std::string value = argv[i + 1];
+    if (value == "real") look = maskslam::Look::Real;
+    else if (value != "clean") throw maskslam::UsageError("--look: '" + value + "' is neither clean nor real");
+  }
+  if (look == maskslam::Look::Clean || world.empty()) return {};
+  return maskslam::with_look({}, world, look);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
-    maskslam::WorldOptions options;
+    maskslam::WorldOptions options = look_options(argc, argv);
     std::string world_name;
     std::string out;
     bool seed_given = false;
@@ -54,8 +89,8 @@ int main(int argc, char** argv) {
         options.vignetting = false;
         continue;
       }
-      if (flag == "--motion-blur") {
-        options.motion_blur = true;
+      if (flag == "--motion-blur" || flag == "--no-motion-blur") {
+        options.motion_blur = flag == "--motion-blur";
         continue;
       }
       if (flag == "--preview") {
@@ -67,6 +102,7 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) throw maskslam::UsageError(flag + " needs a value (or is unknown)");
       const std::string value = argv[++i];
       if (flag == "--world") world_name = value;
+      else if (flag == "--look") continue;  // read by look_options
       else if (flag == "--out") out = value;
       else if (flag == "--frames") options.frames = maskslam::parse_integer(flag, value), frames_given = true;
       else if (flag == "--seed") {
@@ -84,6 +120,13 @@ int main(int argc, char** argv) {
       else if (flag == "--object-size") options.object_size = maskslam::parse_number(flag, value);
       else if (flag == "--noise") options.noise_sigma = maskslam::parse_number(flag, value);
       else if (flag == "--exposure") options.exposure = maskslam::parse_number(flag, value);
+      else if (flag == "--gain") options.gain_amplitude = maskslam::parse_number(flag, value);
+      else if (flag == "--white-balance") options.white_balance_amplitude = maskslam::parse_number(flag, value);
+      else if (flag == "--gain-period") options.gain_period = maskslam::parse_number(flag, value);
+      else if (flag == "--defocus") options.defocus_radius = maskslam::parse_number(flag, value);
+      else if (flag == "--focus") options.focus_distance = maskslam::parse_number(flag, value);
+      else if (flag == "--distortion") options.distortion = parse_distortion(flag, value);
+      else if (flag == "--jpeg") options.jpeg_quality = maskslam::parse_integer(flag, value);
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;

@@ -72,6 +72,12 @@ case_ synth_unknown 2 "unknown option --colour" none -- "$synth" --world endosco
 case_ synth_fps 1 "fps" none -- "$synth" --world endoscope --frames 3 --seed 1 --fps 1e7
 case_ synth_frames 1 "frames" none -- "$synth" --world endoscope --frames 2147483647 --seed 1
 case_ synth_not_integer 2 "--frames: '1e300' is not an integer in the int range" none -- "$synth" --world endoscope --frames 1e300 --seed 1
+case_ synth_look 2 "--look: 'dreamy' is neither clean nor real" none -- "$synth" --world endoscope --frames 3 --seed 1 --look dreamy
+case_ synth_jpeg 1 "jpeg_quality = 101" none -- "$synth" --world endoscope --frames 3 --seed 1 --look real --jpeg 101
+case_ synth_gain 2 "--gain: 'lots' is not a number" none -- "$synth" --world driving --frames 3 --seed 1 --gain lots
+case_ synth_defocus 1 "defocus_radius = -2" none -- "$synth" --world driving --frames 3 --seed 1 --defocus -2
+case_ synth_distortion 2 "--distortion: '0.1,0' is not K1,K2,P1,P2[,K3]" none -- "$synth" --world underwater --frames 3 --seed 1 --distortion 0.1,0
+case_ synth_folding_lens 1 "does not map pixel" none -- "$synth" --world endoscope --frames 3 --seed 1 --distortion -0.9,0,0,0
 case_ vocab_unknown 2 "unknown option --words" none -- "$bin/maskslam-vocab" --words 10
 case_ label_unknown 2 "unknown option --colour" none -- "$bin/maskslam-label" --method endoscope --colour red x.png
 # --out naming a file, or a place that cannot be created, is refused before the first frame.
