@@ -1,7 +1,8 @@
 // Rendering speed of the synthetic worlds at 640x480 with the default 30 % dynamic fraction (the issue's
 // target: at least 30 frames/s on 2 cores). Items per second = frames per second. On a shared machine the
 // wall-clock rate depends on the load, so the process CPU time per frame (all threads) is reported too:
-// 2000 / cpu_ms_per_frame is the rate two idle cores would reach if rendering scaled perfectly.
+// 2000 / cpu_ms_per_frame is the rate two idle cores would reach if rendering scaled perfectly. The `_real`
+// cases render the world's --look real preset (its motion blur included; `_real_still` without it).
 
 #include <benchmark/benchmark.h>
 
@@ -11,8 +12,9 @@
 
 namespace {
 
-void render_world(benchmark::State& state, const char* name, bool controlled, bool motion_blur) {
-  maskslam::WorldOptions options;
+void render_world(benchmark::State& state, const char* name, bool controlled, bool motion_blur,
+                  maskslam::Look look = maskslam::Look::Clean) {
+  maskslam::WorldOptions options = maskslam::with_look({}, name, look);
   options.frames = 600;
   options.motion_blur = motion_blur;
   if (!controlled) options.dynamic_fraction = -1.0;
@@ -36,3 +38,7 @@ BENCHMARK_CAPTURE(render_world, driving, "driving", true, false)->Unit(benchmark
 BENCHMARK_CAPTURE(render_world, underwater, "underwater", true, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(render_world, endoscope_fixed_reach, "endoscope", false, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(render_world, endoscope_motion_blur, "endoscope", true, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(render_world, endoscope_real, "endoscope", true, true, maskslam::Look::Real)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(render_world, driving_real, "driving", true, true, maskslam::Look::Real)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(render_world, underwater_real, "underwater", true, true, maskslam::Look::Real)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(render_world, endoscope_real_still, "endoscope", true, false, maskslam::Look::Real)->Unit(benchmark::kMillisecond)->UseRealTime();
