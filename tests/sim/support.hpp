@@ -24,6 +24,16 @@ inline WorldOptions small_options(int width, int height, int frames) {
   return options;
 }
 
+inline bool identical(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+// Pose, depth, instances and mask equal to the bit.
+inline bool same_ground_truth(const RenderedFrame& a, const RenderedFrame& b) {
+  return identical(a.depth, b.depth) && identical(a.instances, b.instances) && identical(a.mask, b.mask) &&
+         a.T_world_camera.matrix() == b.T_world_camera.matrix();
+}
+
 inline cv::Mat grey(const cv::Mat& bgr) {
   cv::Mat g;
   cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);

@@ -18,14 +18,8 @@ using namespace maskslam;
 
 namespace {
 
-bool identical(const cv::Mat& a, const cv::Mat& b) {
-  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
-}
-
-bool same_ground_truth(const RenderedFrame& a, const RenderedFrame& b) {
-  return identical(a.depth, b.depth) && identical(a.instances, b.instances) && identical(a.mask, b.mask) &&
-         a.T_world_camera.matrix() == b.T_world_camera.matrix();
-}
+using testing::identical;
+using testing::same_ground_truth;
 
 double laplacian_variance(const cv::Mat& bgr, const cv::Mat& where = {}) {
   cv::Mat laplacian;

@@ -15,13 +15,10 @@ using namespace maskslam;
 
 namespace {
 
-bool identical(const cv::Mat& a, const cv::Mat& b) {
-  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
-}
+using testing::identical;
 
 bool identical(const RenderedFrame& a, const RenderedFrame& b) {
-  return identical(a.image, b.image) && identical(a.depth, b.depth) && identical(a.instances, b.instances) &&
-         identical(a.mask, b.mask) && a.T_world_camera.matrix() == b.T_world_camera.matrix();
+  return identical(a.image, b.image) && testing::same_ground_truth(a, b);
 }
 
 std::string read_bytes(const std::filesystem::path& path) {
