@@ -15,8 +15,8 @@ namespace maskslam {
 
 namespace {
 
-// The gain wave: three sinusoids at the gain period and two shorter, incommensurate ones, weights summing
-// to 1 so the wave stays in [-1, 1]; the period dominates and the faster terms keep it from looking periodic.
+// The gain wave: three sinusoids, one at the gain period and two at incommensurate fractions of it, with
+// weights summing to 1 so the wave stays in [-1, 1]; the slowest dominates, the others keep it aperiodic.
 constexpr double kWaveWeights[3] = {0.55, 0.3, 0.15};
 constexpr double kWavePeriodDivisors[3] = {1.0, 2.3, 5.1};
 // The nearest surfaces blur at most this many times the radius at infinity (a thin lens blurs without
@@ -75,9 +75,9 @@ WorldOptions with_look(WorldOptions options, const std::string& kind, Look look)
     LensDistortion distortion;
     int jpeg_quality;
   };
-  // Strengths of a small consumer or medical camera, each world's own: the endoscope's light source pumps its
-  // gain and its wide lens bends most, focused at 4 cm; the car's camera has a short shutter and a mild lens;
-  // the diver's camera is the noisiest, focused at 2 m, and its colours drift most with depth and light.
+  // Chosen by eye, not fitted to real footage: the endoscope's light source pumps its gain and its wide lens
+  // bends most, focused at 4 cm; the car's camera has a short shutter and a mild lens; the diver's camera is
+  // the noisiest, focused at 2 m, and its colours drift most.
   static constexpr Preset kReal[] = {
       {"endoscope", 3.0, 0.5, 1.5, 0.04, 0.25, 0.03, 6.0, {-0.18, 0.03, 0.0, 0.0, 0.0}, 80},
       {"driving", 2.0, 0.3, 0.8, 0.0, 0.2, 0.03, 10.0, {-0.08, 0.01, 0.0005, -0.0005, 0.0}, 75},
