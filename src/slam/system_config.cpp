@@ -1,7 +1,9 @@
 #include "maskslam/slam/system_config.hpp"
 
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
+#include <utility>
 
 #include "maskslam/error.hpp"
 
@@ -42,6 +44,13 @@ void SystemConfig::validate() const {
   require(t.local_map_radius > 0, "tracker.local_map_radius", t.local_map_radius, "> 0");
   require(t.relocalised_local_map_radius > 0, "tracker.relocalised_local_map_radius", t.relocalised_local_map_radius,
           "> 0");
+  for (const auto& [name, ratio] : {std::pair{"tracker.init_match_ratio", t.init_match_ratio},
+                                    std::pair{"tracker.motion_model_match_ratio", t.motion_model_match_ratio},
+                                    std::pair{"tracker.reference_match_ratio", t.reference_match_ratio},
+                                    std::pair{"tracker.local_map_match_ratio", t.local_map_match_ratio},
+                                    std::pair{"tracker.relocalisation_match_ratio", t.relocalisation_match_ratio}}) {
+    require(ratio > 0 && ratio <= 1, name, ratio, "in (0, 1]");
+  }
   // P3P-RANSAC and the 6-dof pose need at least four points.
   require(t.min_pose_inliers >= 4, "tracker.min_pose_inliers", t.min_pose_inliers, ">= 4");
   require(t.min_local_map_inliers >= 4, "tracker.min_local_map_inliers", t.min_local_map_inliers, ">= 4");

@@ -176,75 +176,104 @@ void Tracker::keyframe_inserted(KeyFrameId id) {
 }
 
 TrackResult Tracker::initialize(Frame& frame) {
-  TrackResult result;
   const TrackerOptions& options = config_.tracker;
-  const auto restart_from = [&](const std::string& why) {
-    if (frame.size() >= std::size_t(options.init_min_keypoints)) {
-      init_reference_ = frame;
-      init_expected_.clear();
-      for (const cv::KeyPoint& kp : frame.keypoints) init_expected_.push_back(kp.pt);
-    } else {
-      init_reference_.reset();
-    }
-    result.reason = why;
-    return result;
-  };
+  TrackResult result;
   if (frame.size() < std::size_t(options.init_min_keypoints)) {
     init_reference_.reset();
     result.reason = "too few keypoints for initialisation (" + std::to_string(frame.size()) + " of " +
                     std::to_string(options.init_min_keypoints) + ")";
     return result;
   }
-  if (!init_reference_) return restart_from("waiting for a second frame");
+  if (!init_reference_) return restart_initialisation(frame, "waiting for a second frame");
 
-  Frame& reference = *init_reference_;
+  const std::vector<cv::DMatch> matches = match_initialisation_reference(frame);
+  if (matches.size() < std::size_t(options.init_min_matches)) {
+    return restart_initialisation(frame, "too few matches with the initialisation reference (" +
+                                             std::to_string(matches.size()) + " of " +
+                                             std::to_string(options.init_min_matches) + ")");
+  }
+  std::vector<Eigen::Vector2d> x1, x2;
+  for (const cv::DMatch& m : matches) {
+    x1.push_back(init_reference_->normalized[std::size_t(m.queryIdx)]);
+    x2.push_back(frame.normalized[std::size_t(m.trainIdx)]);
+  }
+  const TwoViewResult two_view =
+      reconstruct_two_view(x1, x2, TwoViewOptions::for_camera(camera_, options.init_pixel_sigma));
+  if (!two_view.success()) {
+    const std::string why = two_view_failure(two_view, matches.size());
+    // Matches that fit no motion mean the reference went stale (or moving objects dominate): start again from
+    // this frame. Every other failure keeps the reference, so the baseline can grow.
+    if (two_view.status == TwoViewStatus::TooFewInliers) return restart_initialisation(frame, why);
+    result.reason = why;
+    return result;
+  }
+
+  std::unique_lock lock(map_.mutex());
+  if (std::string failure = build_initial_map(frame, matches, two_view); !failure.empty()) {
+    map_.clear();
+    lock.unlock();
+    restart_initialisation(frame, "");
+    result.reason = std::move(failure);
+    return result;
+  }
+  result.state = TrackingState::Ok;
+  result.T_world_camera = frame.T_camera_world.inverse();
+  result.tracked_points = frame.matched_inliers();
+  return result;
+}
+
+TrackResult Tracker::restart_initialisation(const Frame& frame, std::string why) {
+  if (frame.size() >= std::size_t(config_.tracker.init_min_keypoints)) {
+    init_reference_ = frame;
+    init_expected_.clear();
+    for (const cv::KeyPoint& kp : frame.keypoints) init_expected_.push_back(kp.pt);
+  } else {
+    init_reference_.reset();
+  }
+  TrackResult result;
+  result.reason = std::move(why);
+  return result;
+}
+
+std::vector<cv::DMatch> Tracker::match_initialisation_reference(const Frame& frame) {
+  const TrackerOptions& options = config_.tracker;
+  const Frame& reference = *init_reference_;
   MatcherOptions match_options;
   match_options.max_distance = detail::kStrictDistance;
-  match_options.ratio = 0.9f;
+  match_options.ratio = options.init_match_ratio;
   std::vector<cv::DMatch> matches = match_in_window(reference.features(), init_expected_, frame.features(), frame.grid,
                                                     options.init_search_radius, match_options);
   std::erase_if(matches, [&](const cv::DMatch& m) {
     return reference.keypoints[std::size_t(m.queryIdx)].octave > options.init_max_octave ||
            frame.keypoints[std::size_t(m.trainIdx)].octave > options.init_max_octave;
   });
-  if (matches.size() < std::size_t(options.init_min_matches)) {
-    return restart_from("too few matches with the initialisation reference (" + std::to_string(matches.size()) +
-                        " of " + std::to_string(options.init_min_matches) + ")");
-  }
+  if (matches.size() < std::size_t(options.init_min_matches)) return matches;
   // The window follows each reference keypoint to where it was last matched (as ORB-SLAM does): around the
   // reference position alone, a camera that keeps moving soon matches only repeated texture.
   for (const cv::DMatch& m : matches) init_expected_[std::size_t(m.queryIdx)] = frame.keypoints[std::size_t(m.trainIdx)].pt;
+  return matches;
+}
 
-  std::vector<Eigen::Vector2d> x1, x2;
-  for (const cv::DMatch& m : matches) {
-    x1.push_back(reference.normalized[std::size_t(m.queryIdx)]);
-    x2.push_back(frame.normalized[std::size_t(m.trainIdx)]);
+std::string Tracker::two_view_failure(const TwoViewResult& two_view, std::size_t matches) {
+  // The counts let a user tell a still camera (most matches still), repeated texture (few inliers) and a
+  // short baseline (little parallax) apart.
+  char counts[160];
+  std::snprintf(counts, sizeof counts, " (%zu matches, %.0f %% of them still, %d homography and %d fundamental inliers",
+                matches, 100.0 * two_view.still_share, two_view.inliers_homography, two_view.inliers_fundamental);
+  std::string why = std::string("two-view reconstruction: ") + to_string(two_view.status) + counts;
+  if (two_view.status == TwoViewStatus::LowParallax) {
+    char parallax[48];
+    std::snprintf(parallax, sizeof parallax, ", %.2f of %.2f degrees", two_view.parallax_deg,
+                  TwoViewOptions{}.min_parallax_deg);
+    why += parallax;
   }
-  const TwoViewResult two_view =
-      reconstruct_two_view(x1, x2, TwoViewOptions::for_camera(camera_, options.init_pixel_sigma));
-  if (!two_view.success()) {
-    // The counts let a user tell a still camera (most matches still), repeated texture (few inliers) and a
-    // short baseline (little parallax) apart.
-    char counts[160];
-    std::snprintf(counts, sizeof counts, " (%zu matches, %.0f %% of them still, %d homography and %d fundamental inliers",
-                  matches.size(), 100.0 * two_view.still_share, two_view.inliers_homography,
-                  two_view.inliers_fundamental);
-    std::string why = std::string("two-view reconstruction: ") + to_string(two_view.status) + counts;
-    if (two_view.status == TwoViewStatus::LowParallax) {
-      char parallax[48];
-      std::snprintf(parallax, sizeof parallax, ", %.2f of %.2f degrees", two_view.parallax_deg,
-                    TwoViewOptions{}.min_parallax_deg);
-      why += parallax;
-    }
-    why += ")";
-    // Matches that fit no motion mean the reference went stale (or moving objects dominate): start again from
-    // this frame. Every other failure keeps the reference, so the baseline can grow.
-    if (two_view.status == TwoViewStatus::TooFewInliers) return restart_from(why);
-    result.reason = why;
-    return result;
-  }
+  return why + ")";
+}
 
-  std::unique_lock lock(map_.mutex());
+std::string Tracker::build_initial_map(Frame& frame, const std::vector<cv::DMatch>& matches,
+                                       const TwoViewResult& two_view) {
+  const TrackerOptions& options = config_.tracker;
+  Frame& reference = *init_reference_;
   reference.T_camera_world = SE3d();
   frame.T_camera_world = two_view.T_camera2_camera1;
   reference.map_points.assign(reference.size(), kNoMapPoint);
@@ -268,20 +297,9 @@ TrackResult Tracker::initialize(Frame& frame) {
   const double median_depth = map_.median_depth(first);
   const int tracked_second = map_.keyframe(second).tracked_map_points();
   if (median_depth == 0.0 || tracked_second < options.init_min_points) {
-    map_.clear();
-    lock.unlock();
-    restart_from("");
-    result.reason = "initialisation kept too few points after bundle adjustment (" + std::to_string(tracked_second) +
-                    ")";
-    return result;
+    return "initialisation kept too few points after bundle adjustment (" + std::to_string(tracked_second) + ")";
   }
-  if (!(median_depth > 0)) {
-    map_.clear();
-    lock.unlock();
-    restart_from("");
-    result.reason = "initialisation produced a negative median depth";
-    return result;
-  }
+  if (!(median_depth > 0)) return "initialisation produced a negative median depth";
   // Monocular scale is arbitrary: fix it so the first keyframe's median depth is init_median_depth.
   const double s = options.init_median_depth / median_depth;
   map_.keyframe(second).T_camera_world.translation() *= s;
@@ -304,11 +322,7 @@ TrackResult Tracker::initialize(Frame& frame) {
   velocity_.reset();
   init_reference_.reset();
   last_frame_ = frame;
-
-  result.state = TrackingState::Ok;
-  result.T_world_camera = frame.T_camera_world.inverse();
-  result.tracked_points = frame.matched_inliers();
-  return result;
+  return {};
 }
 
 int Tracker::optimize_pose(Frame& frame) {
@@ -370,7 +384,7 @@ bool Tracker::track_with_motion_model(Frame& frame) {
   }
   MatcherOptions options;
   options.max_distance = kGuidedDistance;
-  options.ratio = 1.0f;
+  options.ratio = config_.tracker.motion_model_match_ratio;
   const cv::Mat descriptors = detail::stack_descriptors(map_, points);
   std::vector<cv::DMatch> matches = match_by_projection(projected, descriptors, frame.features(), frame.grid, options);
   if (matches.size() < 20) {
@@ -400,7 +414,7 @@ bool Tracker::track_reference_keyframe(Frame& frame) {
   }
   MatcherOptions options;
   options.max_distance = detail::kStrictDistance;
-  options.ratio = 0.7f;
+  options.ratio = config_.tracker.reference_match_ratio;
   const std::vector<cv::DMatch> matches =
       match_brute_force(FeatureView(keypoints, descriptors), frame.features(), options);
   if (matches.size() < 15) return false;
@@ -473,7 +487,7 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
   if (!projected.empty()) {
     MatcherOptions options;
     options.max_distance = kGuidedDistance;
-    options.ratio = 0.8f;
+    options.ratio = config_.tracker.local_map_match_ratio;
     options.check_orientation = false;
     const std::vector<cv::DMatch> matches =
         match_by_projection(projected, detail::stack_descriptors(map_, points), frame.features(), frame.grid, options);
@@ -498,7 +512,7 @@ bool Tracker::relocalize(Frame& frame) {
   };
   MatcherOptions options;
   options.max_distance = detail::kStrictDistance;
-  options.ratio = 0.75f;
+  options.ratio = config_.tracker.relocalisation_match_ratio;
   const auto matches_with_points = [&](const KeyFrame& keyframe, const FeatureView& view) {
     Candidate candidate{0, keyframe.id,
                         match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors), view, options)};

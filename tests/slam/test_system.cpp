@@ -263,6 +263,12 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("tracker.scarce_keyframe_tracked must be >= 0, got -1"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.new_map_after_lost_seconds = -1; }),
              Contains("tracker.new_map_after_lost_seconds must be >= 0 and finite, got -1"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.local_map_match_ratio = 0; }),
+             Contains("tracker.local_map_match_ratio must be in (0, 1], got 0"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.init_match_ratio = 1.5f; }),
+             Contains("tracker.init_match_ratio must be in (0, 1], got 1.5"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.relocalisation_match_ratio = std::nanf(""); }),
+             Contains("tracker.relocalisation_match_ratio"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));

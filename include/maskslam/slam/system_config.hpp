@@ -34,6 +34,14 @@ struct TrackerOptions {
   /// ORB-SLAM uses 2.5; see driving_config for when that is better.
   float local_map_radius = 1.0f;
   float relocalised_local_map_radius = 5.0f;
+  /// Nearest-to-second descriptor distance ratios of the tracker's searches, in (0, 1] (1: no ratio test).
+  /// ORB-SLAM2's: 0.9 for initialisation, 0.7 against the reference keyframe, 0.8 in the local map, 0.75 in
+  /// relocalisation; the motion-model search projects each point into a small window and takes no ratio.
+  float init_match_ratio = 0.9f;
+  float motion_model_match_ratio = 1.0f;
+  float reference_match_ratio = 0.7f;
+  float local_map_match_ratio = 0.8f;
+  float relocalisation_match_ratio = 0.75f;
   /// A pose is accepted with this many inlier matches after motion-only optimisation.
   int min_pose_inliers = 10;
   /// The frame is tracked when the local-map search ends with this many inliers.

@@ -5,9 +5,11 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "maskslam/geometry/camera.hpp"
+#include "maskslam/geometry/two_view.hpp"
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/map.hpp"
@@ -82,6 +84,14 @@ class Tracker {
   static SE3d offset_now(const FrameRecord& record, const KeyFrame& reference);
 
   TrackResult initialize(Frame& frame);
+  /// Makes `frame` the initialisation reference (or drops the reference if it has too few keypoints).
+  TrackResult restart_initialisation(const Frame& frame, std::string why);
+  /// Window matches of the reference's low-level keypoints in `frame`; moves the windows when there are enough.
+  std::vector<cv::DMatch> match_initialisation_reference(const Frame& frame);
+  static std::string two_view_failure(const TwoViewResult& two_view, std::size_t matches);
+  /// The two-view map, bundle-adjusted and scaled, and tracking started from it (map locked); the reason when
+  /// it keeps too few points, else empty.
+  std::string build_initial_map(Frame& frame, const std::vector<cv::DMatch>& matches, const TwoViewResult& two_view);
   /// trajectory() with the map locked by the caller.
   Trajectory trajectory_locked() const;
   /// Keeps the current map's trajectories, clears the map and starts initialising again (map locked).
