@@ -263,96 +263,101 @@ std::optional<SequenceFrame> next_frame(AnySequence& sequence, const Arguments& 
   }
 }
 
-// Writes every output; returns whether the run failed (too little tracked).
+// Every map of the run, the set-aside ones first and the current one last; the main one is the one that
+// tracked the most frames (the latest of equals): trajectory.txt is its trajectory.
+struct RunMaps {
+  std::vector<SetAsideMap> maps;
+  std::size_t main = 0;
+};
+
 template <class B>
-bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
-                   const RuntimeSlam<B>& slam, const RunRecord& record, std::vector<std::string> warnings,
-                   std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
-  const std::vector<app::FrameStats>& stats = record.stats;
-  const Trajectory& ground_truth = record.ground_truth;
-  // Every map of the run, the set-aside ones first and the current one last; trajectory.txt is the one that
-  // tracked the most frames (the latest of equals), and each has files of its own when there are several.
-  std::vector<SetAsideMap> maps = slam.set_aside_maps();
+RunMaps collect_maps(const RuntimeSlam<B>& slam) {
+  RunMaps run{slam.set_aside_maps(), 0};
+  SetAsideMap current;
+  current.trajectory = slam.trajectory();
+  current.keyframe_trajectory = slam.keyframe_trajectory();
   {
-    SetAsideMap current;
-    current.trajectory = slam.trajectory();
-    current.keyframe_trajectory = slam.keyframe_trajectory();
     std::lock_guard lock(slam.map().mutex());
     current.keyframes = slam.map().keyframe_count();
     current.points = slam.map().point_count();
-    maps.push_back(std::move(current));
   }
-  std::size_t main_map = 0;
-  for (std::size_t k = 0; k < maps.size(); ++k) {
-    if (maps[k].trajectory.size() >= maps[main_map].trajectory.size()) main_map = k;
+  run.maps.push_back(std::move(current));
+  for (std::size_t k = 0; k < run.maps.size(); ++k) {
+    if (run.maps[k].trajectory.size() >= run.maps[run.main].trajectory.size()) run.main = k;
   }
-  const Trajectory& trajectory = maps[main_map].trajectory;
-  outputs.flush();
-  outputs.commit_file("trajectory.txt", [&](const std::string& path) { write_tum_trajectory(path, trajectory); });
+  return run;
+}
+
+// trajectory.txt and keyframes.txt of the main map, and each map's own files when there are several.
+void commit_trajectories(app::RunOutputs& outputs, const RunMaps& run) {
+  const SetAsideMap& main = run.maps[run.main];
+  outputs.commit_file("trajectory.txt", [&](const std::string& path) { write_tum_trajectory(path, main.trajectory); });
   outputs.commit_file("keyframes.txt",
-                      [&](const std::string& path) { write_tum_trajectory(path, maps[main_map].keyframe_trajectory); });
-  for (std::size_t k = 0; maps.size() > 1 && k < maps.size(); ++k) {
+                      [&](const std::string& path) { write_tum_trajectory(path, main.keyframe_trajectory); });
+  for (std::size_t k = 0; run.maps.size() > 1 && k < run.maps.size(); ++k) {
     const std::string id = std::to_string(k);
     outputs.commit_file("trajectory_map" + id + ".txt",
-                        [&](const std::string& path) { write_tum_trajectory(path, maps[k].trajectory); });
+                        [&](const std::string& path) { write_tum_trajectory(path, run.maps[k].trajectory); });
     outputs.commit_file("keyframes_map" + id + ".txt",
-                        [&](const std::string& path) { write_tum_trajectory(path, maps[k].keyframe_trajectory); });
+                        [&](const std::string& path) { write_tum_trajectory(path, run.maps[k].keyframe_trajectory); });
   }
-  const std::size_t keyframe_count = maps.back().keyframes;
-  const std::size_t point_count = maps.back().points;
-  // Written early on a signal, the mapper thread still runs: the map is read under its lock.
-  std::vector<LoopClosure> loops;
-  {
-    std::lock_guard lock(slam.map().mutex());
-    loops = slam.loop_closer().closures();
-    outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
-  }
+}
 
-  std::optional<AteResult> ate;
-  std::optional<RpeResult> rpe;
-  if (ground_truth.size() >= 3 && trajectory.size() >= 3) {
-    try {
-      ate = compute_ate(ground_truth, trajectory);
-      rpe = compute_rpe(ground_truth, trajectory);
-    } catch (const InputError& e) {
-      std::cerr << defaults.program << ": no trajectory error: " << e.what() << "\n";
-    }
-  }
-  outputs.commit_file("trajectory.png", [&](const std::string& path) {
-    app::write_plot(path, ground_truth, trajectory, ate ? std::optional<Sim3d>(ate->T_gt_est) : std::optional<Sim3d>());
-  });
-
+struct TrackingSummary {
   std::size_t tracked = 0;
   std::size_t deferred = 0;
   std::vector<double> tracking_ms;
-  for (const app::FrameStats& s : stats) {
-    tracked += s.result.state == TrackingState::Ok;
-    deferred += s.result.keyframe_deferred;
-    tracking_ms.push_back(s.result.tracking_ms);
-  }
   double mean_ms = 0.0;
-  for (double ms : tracking_ms) mean_ms += ms;
-  if (!tracking_ms.empty()) mean_ms /= double(tracking_ms.size());
-  const double tracked_percent = stats.empty() ? 0.0 : 100.0 * double(tracked) / double(stats.size());
-  const bool run_failed = tracked_percent < kMinTrackedPercent;
+  double tracked_percent = 0.0;
+  bool run_failed = false;
+};
 
-  // An ATE over a few frames says nothing about the run: it is judged against the frames that have ground truth.
-  std::optional<double> ate_coverage;
-  std::string ate_summary;
-  if (ate) {
-    ate_coverage = 100.0 * double(ate->n) / double(ground_truth.size());
-    std::ostringstream text;
-    text << "ATE rmse " << ate->error.rmse << " m (Sim3) over " << ate->n << " of " << ground_truth.size()
-         << " frames with ground truth (" << percent_text(*ate_coverage) << ")";
-    ate_summary = text.str();
-    if (*ate_coverage < kMinAteCoveragePercent) {
-      ate_summary += ": covers too little of the run to judge it";
-      warnings.push_back("the " + ate_summary);
-    }
+TrackingSummary summarise_tracking(const std::vector<app::FrameStats>& stats) {
+  TrackingSummary summary;
+  for (const app::FrameStats& s : stats) {
+    summary.tracked += s.result.state == TrackingState::Ok;
+    summary.deferred += s.result.keyframe_deferred;
+    summary.tracking_ms.push_back(s.result.tracking_ms);
   }
-  std::vector<std::optional<double>> motion;
-  for (const app::FrameStats& s : stats) motion.push_back(s.motion_over_depth);
-  const MotionJumps jumps = find_motion_jumps(motion);
+  for (double ms : summary.tracking_ms) summary.mean_ms += ms;
+  if (!summary.tracking_ms.empty()) summary.mean_ms /= double(summary.tracking_ms.size());
+  summary.tracked_percent = stats.empty() ? 0.0 : 100.0 * double(summary.tracked) / double(stats.size());
+  summary.run_failed = summary.tracked_percent < kMinTrackedPercent;
+  return summary;
+}
+
+struct TrajectoryError {
+  std::optional<AteResult> ate;
+  std::optional<RpeResult> rpe;
+  /// Share of the frames with ground truth that the ATE covers, and the line that reports it.
+  std::optional<double> coverage;
+  std::string summary;
+};
+
+TrajectoryError trajectory_error(const Trajectory& ground_truth, const Trajectory& trajectory, const std::string& program) {
+  TrajectoryError error;
+  if (ground_truth.size() < 3 || trajectory.size() < 3) return error;
+  try {
+    error.ate = compute_ate(ground_truth, trajectory);
+    error.rpe = compute_rpe(ground_truth, trajectory);
+  } catch (const InputError& e) {
+    std::cerr << program << ": no trajectory error: " << e.what() << "\n";
+    return error;
+  }
+  error.coverage = 100.0 * double(error.ate->n) / double(ground_truth.size());
+  std::ostringstream text;
+  text << "ATE rmse " << error.ate->error.rmse << " m (Sim3) over " << error.ate->n << " of " << ground_truth.size()
+       << " frames with ground truth (" << percent_text(*error.coverage) << ")";
+  error.summary = text.str();
+  // An ATE over a few frames says nothing about the run: it is judged against the frames that have ground truth.
+  if (*error.coverage < kMinAteCoveragePercent) error.summary += ": covers too little of the run to judge it";
+  return error;
+}
+
+// What the user should know about how the run went, after the warnings given before it.
+void add_run_warnings(std::vector<std::string>& warnings, const RunRecord& record, const RunMaps& run,
+                      const TrackingSummary& tracking, const TrajectoryError& error, const MotionJumps& jumps) {
+  if (error.coverage && *error.coverage < kMinAteCoveragePercent) warnings.push_back("the " + error.summary);
   if (jumps.flagged()) {
     std::ostringstream text;
     text << "the camera's motion per frame (over the median depth it sees) jumped above "
@@ -361,29 +366,41 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
          << jumps.worst_index << "): tracking may be diverging (moving things taken for the static world?)";
     warnings.push_back(text.str());
   }
-  if (maps.size() > 1) {
-    warnings.push_back("relocalisation failed for good " + std::to_string(maps.size() - 1) + " time(s): " +
-                       std::to_string(maps.size()) + " maps; trajectory.txt holds map " + std::to_string(main_map) +
-                       " (" + std::to_string(trajectory.size()) + " frames), trajectory_mapK.txt each map, map.ply the last");
+  if (run.maps.size() > 1) {
+    warnings.push_back("relocalisation failed for good " + std::to_string(run.maps.size() - 1) + " time(s): " +
+                       std::to_string(run.maps.size()) + " maps; trajectory.txt holds map " + std::to_string(run.main) +
+                       " (" + std::to_string(run.maps[run.main].trajectory.size()) +
+                       " frames), trajectory_mapK.txt each map, map.ply the last");
   }
+  const std::size_t frames = record.stats.size();
   if (!record.skipped.empty()) {
     warnings.push_back(std::to_string(record.skipped.size()) + " of " + std::to_string(record.frames_read) +
                        " input frames could not be read and were skipped (report.json's skipped_frames)");
   }
   if (record.signal) {
-    warnings.push_back("stopped by signal " + std::to_string(record.signal) + " after " + std::to_string(stats.size()) +
+    warnings.push_back("stopped by signal " + std::to_string(record.signal) + " after " + std::to_string(frames) +
                        " frames" + (record.finished ? "" : ", before the final global bundle adjustment"));
   }
   if (record.error) warnings.push_back("the run ended early: " + *record.error);
-  if (run_failed) {
+  if (tracking.run_failed) {
     std::ostringstream text;
-    text << "only " << tracked << " of " << stats.size() << " frames tracked (" << percent_text(tracked_percent)
+    text << "only " << tracking.tracked << " of " << frames << " frames tracked (" << percent_text(tracking.tracked_percent)
          << ", fewer than " << kMinTrackedPercent << " %): the run failed, exit code " << kExitRunFailed;
     warnings.push_back(text.str());
   }
+}
 
-  using Json = nlohmann::ordered_json;
-  const auto optional_number = [](const auto& value) { return value ? Json(*value) : Json(nullptr); };
+using Json = nlohmann::ordered_json;
+
+Json optional_number(const auto& value) { return value ? Json(*value) : Json(nullptr); }
+
+// report.json: the run's choices, what it tracked and mapped, its loops, timings and trajectory error.
+template <class B>
+Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+                 const RuntimeSlam<B>& slam, const RunRecord& record, const RunMaps& run,
+                 const TrackingSummary& tracking, const TrajectoryError& error, const MotionJumps& jumps,
+                 const std::vector<LoopClosure>& loops, const std::vector<std::string>& warnings) {
+  const std::vector<app::FrameStats>& stats = record.stats;
   Json report;
   report["program"] = defaults.program;
   report["dataset"] = a.dataset;
@@ -402,9 +419,9 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   report["segmentation"] = a.asynchronous_segmentation ? "async" : "sync";
   report["segmenter_delay_ms"] = a.segmenter_delay_ms;
   report["frames"] = stats.size();
-  report["tracked_frames"] = tracked;
-  report["tracked_percent"] = tracked_percent;
-  report["run_failed"] = run_failed;
+  report["tracked_frames"] = tracking.tracked;
+  report["tracked_percent"] = tracking.tracked_percent;
+  report["run_failed"] = tracking.run_failed;
   report["finished"] = record.finished;
   report["stopped_by_signal"] = record.signal ? Json(record.signal) : Json(nullptr);
   report["error"] = record.error ? Json(*record.error) : Json(nullptr);
@@ -412,23 +429,23 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   for (const SkippedFrame& skipped : record.skipped) {
     report["skipped_frames"].push_back({{"input_frame", skipped.index}, {"error", skipped.error}});
   }
-  report["keyframes"] = keyframe_count;
-  report["keyframes_deferred"] = deferred;
-  report["map_points"] = point_count;
+  report["keyframes"] = run.maps.back().keyframes;
+  report["keyframes_deferred"] = tracking.deferred;
+  report["map_points"] = run.maps.back().points;
   report["maps"] = Json::array();
-  for (std::size_t k = 0; k < maps.size(); ++k) {
-    const Trajectory& t = maps[k].trajectory;
+  for (std::size_t k = 0; k < run.maps.size(); ++k) {
+    const Trajectory& t = run.maps[k].trajectory;
     Json entry = {{"map", k},
                   {"tracked_frames", t.size()},
-                  {"keyframes", maps[k].keyframes},
-                  {"points", maps[k].points}};
+                  {"keyframes", run.maps[k].keyframes},
+                  {"points", run.maps[k].points}};
     if (!t.empty()) {
       entry["first_timestamp"] = t.front().timestamp;
       entry["last_timestamp"] = t.back().timestamp;
     }
     report["maps"].push_back(std::move(entry));
   }
-  report["main_map"] = main_map;
+  report["main_map"] = run.main;
   report["loops_closed"] = Json::array();
   for (const LoopClosure& loop : loops) {
     report["loops_closed"].push_back({{"keyframe", loop.current},
@@ -449,12 +466,12 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
                             {"use", a.localize ? "localisation" : "continuation"},
                             {"keyframes", record.loaded_keyframes},
                             {"points", record.loaded_points},
-                            {"localised_frames", tracked},
+                            {"localised_frames", tracking.tracked},
                             {"first_localised_frame", optional_number(slam.initialization_frame())}};
   }
   report["saved_map"] = record.map_saved ? Json(a.save_map) : Json(nullptr);
-  report["tracking_ms_mean"] = mean_ms;
-  report["tracking_ms_median"] = median_of(tracking_ms);
+  report["tracking_ms_mean"] = tracking.mean_ms;
+  report["tracking_ms_median"] = median_of(tracking.tracking_ms);
   const auto per_frame = [&](auto get) {
     Json values = Json::array();
     for (const app::FrameStats& s : stats) values.push_back(get(s.result));
@@ -464,14 +481,14 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   report["keypoints_rejected"] = per_frame([](const TrackResult& r) { return r.keypoints_rejected; });
   report["corners_detected"] = per_frame([](const TrackResult& r) { return r.corners_detected; });
   report["corners_masked"] = per_frame([](const TrackResult& r) { return r.corners_masked; });
-  report["ground_truth_frames"] = ground_truth.size();
+  report["ground_truth_frames"] = record.ground_truth.size();
   report["ate"] = nullptr;
-  if (ate) {
+  if (const auto& ate = error.ate) {
     report["ate"] = {{"rmse", ate->error.rmse}, {"mean", ate->error.mean},  {"median", ate->error.median},
                      {"max", ate->error.max},   {"scale", ate->scale},      {"n", ate->n},
                      {"alignment", "sim3"}};
   }
-  report["ate_coverage_percent"] = optional_number(ate_coverage);
+  report["ate_coverage_percent"] = optional_number(error.coverage);
   report["drift"] = {{"flagged", jumps.flagged()},
                      {"steps", jumps.steps},
                      {"median_motion_over_depth", jumps.median},
@@ -480,25 +497,59 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
                      {"jump_frames", jumps.indices}};
   report["warnings"] = warnings;
   report["rpe"] = nullptr;
-  if (rpe) report["rpe"] = {{"translation_rmse", rpe->translation.rmse}, {"rotation_rmse_rad", rpe->rotation.rmse}};
+  if (const auto& rpe = error.rpe) {
+    report["rpe"] = {{"translation_rmse", rpe->translation.rmse}, {"rotation_rmse_rad", rpe->rotation.rmse}};
+  }
+  return report;
+}
+
+// Writes every output; returns whether the run failed (too little tracked).
+template <class B>
+bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+                   const RuntimeSlam<B>& slam, const RunRecord& record, std::vector<std::string> warnings,
+                   std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
+  const RunMaps run = collect_maps(slam);
+  const Trajectory& trajectory = run.maps[run.main].trajectory;
+  outputs.flush();
+  commit_trajectories(outputs, run);
+  // Written early on a signal, the mapper thread still runs: the map is read under its lock.
+  std::vector<LoopClosure> loops;
+  {
+    std::lock_guard lock(slam.map().mutex());
+    loops = slam.loop_closer().closures();
+    outputs.commit("map.ply", [&](std::ostream& out) { app::write_ply(out, slam.map()); });
+  }
+  const TrajectoryError error = trajectory_error(record.ground_truth, trajectory, defaults.program);
+  outputs.commit_file("trajectory.png", [&](const std::string& path) {
+    app::write_plot(path, record.ground_truth, trajectory,
+                    error.ate ? std::optional<Sim3d>(error.ate->T_gt_est) : std::optional<Sim3d>());
+  });
+  const TrackingSummary tracking = summarise_tracking(record.stats);
+  std::vector<std::optional<double>> motion;
+  for (const app::FrameStats& s : record.stats) motion.push_back(s.motion_over_depth);
+  const MotionJumps jumps = find_motion_jumps(motion);
+  add_run_warnings(warnings, record, run, tracking, error, jumps);
+
+  const Json report = make_report(a, defaults, config, slam, record, run, tracking, error, jumps, loops, warnings);
   // NaN and infinities come out as null; bytes that are not UTF-8 (a path, say) as U+FFFD.
   outputs.commit("report.json", [&](std::ostream& json) {
     json << report.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
   });
-  if (!final) return run_failed;
+  if (!final) return tracking.run_failed;
   outputs.close_frame_log();
 
-  std::cout << defaults.program << ": " << stats.size() << " frames, " << tracked << " tracked ("
-            << percent_text(tracked_percent) << "), " << keyframe_count << " keyframes, " << point_count
-            << " map points, " << loops.size() << " loops closed, mean tracking " << std::fixed << std::setprecision(1) << mean_ms << " ms\n"
+  std::cout << defaults.program << ": " << record.stats.size() << " frames, " << tracking.tracked << " tracked ("
+            << percent_text(tracking.tracked_percent) << "), " << run.maps.back().keyframes << " keyframes, "
+            << run.maps.back().points << " map points, " << loops.size() << " loops closed, mean tracking " << std::fixed
+            << std::setprecision(1) << tracking.mean_ms << " ms\n"
             << std::defaultfloat << std::setprecision(6);
-  if (ate) std::cout << defaults.program << ": " << ate_summary << "\n";
+  if (error.ate) std::cout << defaults.program << ": " << error.summary << "\n";
   std::cout << defaults.program << ": outputs in " << outputs.directory().string() << "\n";
   if (record.map_saved) std::cout << defaults.program << ": map saved to " << a.save_map << "\n";
   for (std::size_t i = printed_warnings; i < warnings.size(); ++i) {
     std::cerr << defaults.program << ": warning: " << warnings[i] << "\n";
   }
-  return run_failed;
+  return tracking.run_failed;
 }
 
 // The exit code of a run whose outputs are written.
