@@ -49,6 +49,7 @@
 #include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 #include "maskslam/segment/union.hpp"
+#include "maskslam/segment/with_fallback.hpp"
 #include "maskslam/slam/map_file.hpp"
 #include "maskslam/slam/system.hpp"
 #include "maskslam/trajectory.hpp"

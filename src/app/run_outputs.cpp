@@ -21,7 +21,7 @@ namespace {
 constexpr const char* kFrameLogHeader =
     "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,"
     "segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,"
-    "corners_detected,corners_masked,median_depth,motion_over_depth,mask_age_frames,mask_age_s,mapper_wait_ms,reason\n";
+    "corners_detected,corners_masked,median_depth,motion_over_depth,mask_age_frames,mask_age_s,mask_source,mapper_wait_ms,reason\n";
 
 std::ofstream open_stream(const fs::path& path) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -109,7 +109,8 @@ void RunOutputs::append(const FrameStats& s) {
              << r.local_points_in_view << ',' << r.corners_detected << ',' << r.corners_masked << ','
              << r.median_depth << ',';
   if (s.motion_over_depth) frame_log_ << *s.motion_over_depth;
-  frame_log_ << ',' << r.mask_age_frames << ',' << r.mask_age_s << ',' << r.mapper_wait_ms << ",\"" << reason << "\"\n";
+  frame_log_ << ',' << r.mask_age_frames << ',' << r.mask_age_s << ',' << to_string(r.mask_source) << ','
+             << r.mapper_wait_ms << ",\"" << reason << "\"\n";
   if (r.state == TrackingState::Ok && r.T_world_camera) write_tum_pose(live_trajectory_, {s.timestamp, *r.T_world_camera});
   if (r.new_keyframe) flush();
 }

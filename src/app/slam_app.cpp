@@ -5,8 +5,10 @@
 #include <csignal>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -34,6 +36,7 @@
 #include "maskslam/presets.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
 #include "maskslam/segment/delayed_segmenter.hpp"
+#include "maskslam/segment/with_fallback.hpp"
 #include "run_outputs.hpp"
 
 namespace maskslam {
@@ -61,6 +64,8 @@ struct Arguments {
   std::string mask_carry = "flow";
   bool asynchronous_segmentation = false;
   long segmenter_delay_ms = 0;
+  std::string fallback_segmenter;
+  std::optional<double> max_mask_age_s;
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
 };
 
@@ -84,6 +89,7 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
          "       [--segmentation sync|async] [--segmenter-delay MS] [--segment-every K [--mask-carry flow|hold]]\n"
+         "       [--max-mask-age S] [--fallback-segmenter NAME]\n"
          "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict]\n"
          "       [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
@@ -92,6 +98,8 @@ void print_usage(const std::string& program, std::ostream& out) {
          "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between;\n"
          "--segmentation async runs it on its own thread, each frame taking the newest mask carried to it.\n"
          "--segmenter-delay MS makes the segmenter take MS milliseconds a frame (to try a slow network's cost).\n"
+         "A frame whose carried mask is older than --max-mask-age S (default 0.5, 0 no bound) takes the mask of\n"
+         "--fallback-segmenter (a weight-free one), or without it the carried mask grown further.\n"
          "--load-map starts from a map saved by --save-map and maps on from it; with --localize it only tracks\n"
          "against that map (no keyframes added, the file unchanged). --save-map writes the final map.\n"
          "exit code: 0 done, 1 bad input (dataset, settings, model, output directory) or an error during the run\n"
@@ -145,6 +153,13 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
       if (mode != "sync" && mode != "async") throw UsageError("--segmentation is sync or async, got " + mode);
       a.asynchronous_segmentation = mode == "async";
     } else if (arg == "--segmenter-delay") a.segmenter_delay_ms = count(arg, value(i));
+    else if (arg == "--fallback-segmenter") a.fallback_segmenter = value(i);
+    else if (arg == "--max-mask-age") {
+      a.max_mask_age_s = parse_number(arg, value(i));
+      if (!(*a.max_mask_age_s >= 0) || !std::isfinite(*a.max_mask_age_s)) {
+        throw UsageError("--max-mask-age takes seconds, finite and >= 0, got " + std::string(argv[i]));
+      }
+    }
     else if (arg == "--mask-dilation") a.mask_dilation = static_cast<int>(count(arg, value(i)));
     else {
       throw UsageError("unknown argument " + arg);
@@ -170,6 +185,13 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   a.backend = known(backend_names(), "backend")(backend.value_or(std::string(preset.backend)));
   if (!a.model.empty() && !is_network_segmenter(a.segmenter)) {
     throw UsageError("--model needs --segmenter ternausnet, icnet or fcn8s");
+  }
+  if (!a.fallback_segmenter.empty()) {
+    known(segmenter_names(), "segmenter")(a.fallback_segmenter);
+    // --model names the primary's weights; a fallback is the cheap rule for when that one falls behind.
+    if (is_network_segmenter(a.fallback_segmenter)) {
+      throw UsageError("--fallback-segmenter takes a weight-free segmenter, got " + a.fallback_segmenter);
+    }
   }
   return a;
 }
@@ -310,6 +332,8 @@ struct TrackingSummary {
   double mean_ms = 0.0;
   double tracked_percent = 0.0;
   bool run_failed = false;
+  /// Frames per MaskSource, in the enum's order.
+  std::array<std::size_t, 4> mask_sources{};
 };
 
 TrackingSummary summarise_tracking(const std::vector<app::FrameStats>& stats) {
@@ -318,6 +342,7 @@ TrackingSummary summarise_tracking(const std::vector<app::FrameStats>& stats) {
     summary.tracked += s.result.state == TrackingState::Ok;
     summary.deferred += s.result.keyframe_deferred;
     summary.tracking_ms.push_back(s.result.tracking_ms);
+    ++summary.mask_sources[std::size_t(s.result.mask_source)];
   }
   for (double ms : summary.tracking_ms) summary.mean_ms += ms;
   if (!summary.tracking_ms.empty()) summary.mean_ms /= double(summary.tracking_ms.size());
@@ -355,9 +380,19 @@ TrajectoryError trajectory_error(const Trajectory& ground_truth, const Trajector
 }
 
 // What the user should know about how the run went, after the warnings given before it.
-void add_run_warnings(std::vector<std::string>& warnings, const RunRecord& record, const RunMaps& run,
-                      const TrackingSummary& tracking, const TrajectoryError& error, const MotionJumps& jumps) {
+void add_run_warnings(std::vector<std::string>& warnings, const SystemConfig& config, const RunRecord& record,
+                      const RunMaps& run, const TrackingSummary& tracking, const TrajectoryError& error,
+                      const MotionJumps& jumps) {
   if (error.coverage && *error.coverage < kMinAteCoveragePercent) warnings.push_back("the " + error.summary);
+  const std::size_t grown = tracking.mask_sources[std::size_t(MaskSource::StaleGrown)];
+  const std::size_t fallback = tracking.mask_sources[std::size_t(MaskSource::Fallback)];
+  if (grown + fallback > 0) {
+    std::ostringstream text;
+    text << grown + fallback << " frames had no mask newer than " << config.max_mask_age_s
+         << " s (max_mask_age_s): " << grown << " took the carried mask grown by " << config.stale_mask_grow
+         << " pixels, " << fallback << " the fallback segmenter's (frames.csv's mask_source)";
+    warnings.push_back(text.str());
+  }
   if (jumps.flagged()) {
     std::ostringstream text;
     text << "the camera's motion per frame (over the median depth it sees) jumped above "
@@ -418,6 +453,8 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
   report["mask_carry"] = a.mask_carry;
   report["segmentation"] = a.asynchronous_segmentation ? "async" : "sync";
   report["segmenter_delay_ms"] = a.segmenter_delay_ms;
+  report["max_mask_age_s"] = config.max_mask_age_s;
+  report["fallback_segmenter"] = a.fallback_segmenter.empty() ? Json(nullptr) : Json(a.fallback_segmenter);
   report["frames"] = stats.size();
   report["tracked_frames"] = tracking.tracked;
   report["tracked_percent"] = tracking.tracked_percent;
@@ -481,6 +518,10 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
   report["keypoints_rejected"] = per_frame([](const TrackResult& r) { return r.keypoints_rejected; });
   report["corners_detected"] = per_frame([](const TrackResult& r) { return r.corners_detected; });
   report["corners_masked"] = per_frame([](const TrackResult& r) { return r.corners_masked; });
+  report["mask_sources"] = Json::object();
+  for (MaskSource source : {MaskSource::Segmented, MaskSource::Carried, MaskSource::StaleGrown, MaskSource::Fallback}) {
+    report["mask_sources"][to_string(source)] = tracking.mask_sources[std::size_t(source)];
+  }
   report["ground_truth_frames"] = record.ground_truth.size();
   report["ate"] = nullptr;
   if (const auto& ate = error.ate) {
@@ -528,7 +569,7 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   std::vector<std::optional<double>> motion;
   for (const app::FrameStats& s : record.stats) motion.push_back(s.motion_over_depth);
   const MotionJumps jumps = find_motion_jumps(motion);
-  add_run_warnings(warnings, record, run, tracking, error, jumps);
+  add_run_warnings(warnings, config, record, run, tracking, error, jumps);
 
   const Json report = make_report(a, defaults, config, slam, record, run, tracking, error, jumps, loops, warnings);
   // NaN and infinities come out as null; bytes that are not UTF-8 (a path, say) as U+FFFD.
@@ -573,6 +614,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   config.segment_every = a.segment_every;
   config.asynchronous_segmentation = a.asynchronous_segmentation;
   config.mask_carrier.method = a.mask_carry == "hold" ? MaskCarry::Hold : MaskCarry::Flow;
+  if (a.max_mask_age_s) config.max_mask_age_s = *a.max_mask_age_s;
   RuntimeSlam<B> slam(settings.camera, config, std::move(segmenter), std::move(rejector));
   if (!a.load_map.empty()) {
     slam.load_map(a.load_map, a.localize ? LoadedMapUse::Localisation : LoadedMapUse::Continuation);
@@ -648,6 +690,10 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
     if (arguments.segmenter_delay_ms > 0) {
       segmenter = AnySegmenter(
           DelayedSegmenter<AnySegmenter>(std::move(segmenter), std::chrono::milliseconds(arguments.segmenter_delay_ms)));
+    }
+    if (!arguments.fallback_segmenter.empty()) {
+      segmenter = AnySegmenter(
+          WithFallback<AnySegmenter, AnySegmenter>(std::move(segmenter), make_segmenter(arguments.fallback_segmenter)));
     }
     AnyRejector rejector = make_rejector(arguments.rejector, {.dilation_radius = arguments.mask_dilation});
     // Checked before the first frame, and cleared of an earlier run's files.

@@ -27,6 +27,8 @@ void SystemConfig::validate() const {
   if (asynchronous_segmentation && (deterministic || segment_every != 1)) {
     throw InputError("SystemConfig: asynchronous_segmentation needs deterministic off and segment_every 1");
   }
+  require(max_mask_age_s >= 0 && std::isfinite(max_mask_age_s), "max_mask_age_s", max_mask_age_s, "finite and >= 0");
+  require(stale_mask_grow >= 0 && stale_mask_grow <= 64, "stale_mask_grow", stale_mask_grow, "in 0..64");
   require(mask_carrier.grow_per_frame >= 0 && std::isfinite(mask_carrier.grow_per_frame),
           "mask_carrier.grow_per_frame", mask_carrier.grow_per_frame, "finite and >= 0");
   require(mask_carrier.max_grow >= 0 && mask_carrier.max_grow <= 64, "mask_carrier.max_grow", mask_carrier.max_grow,

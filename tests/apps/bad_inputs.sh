@@ -66,6 +66,10 @@ case_ no_map_file 1 "cannot open the map file" none -- "$slam" --dataset "tum:$w
 case_ save_map_nowhere 1 "--save-map: no folder to write the map in" none -- "$slam" --dataset "tum:$work/data" --save-map /nonexistent/x.map
 case_ segment_every_zero 1 "segment_every must be in 1..1000, got 0" none -- "$slam" --dataset "tum:$work/data" --segment-every 0
 case_ mask_carry_unknown 2 "--mask-carry is flow or hold, got warp" none -- "$slam" --dataset "tum:$work/data" --mask-carry warp
+case_ mask_age_negative 2 "--max-mask-age takes seconds, finite and >= 0, got -1" none -- "$slam" --dataset "tum:$work/data" --max-mask-age -1
+case_ mask_age_nan 2 "--max-mask-age takes seconds" none -- "$slam" --dataset "tum:$work/data" --max-mask-age nan
+case_ fallback_network 2 "--fallback-segmenter takes a weight-free segmenter, got fcn8s" none -- "$slam" --dataset "tum:$work/data" --fallback-segmenter fcn8s
+case_ fallback_unknown 2 "unknown segmenter paint" none -- "$slam" --dataset "tum:$work/data" --fallback-segmenter paint
 # The other programs keep the same codes.
 synth="$bin/maskslam-synth"
 case_ synth_unknown 2 "unknown option --colour" none -- "$synth" --world endoscope --frames 3 --seed 1 --colour red

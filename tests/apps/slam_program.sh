@@ -17,7 +17,7 @@ for file in trajectory.txt keyframes.txt map.ply report.json frames.csv trajecto
   [ -s "$work/run/$file" ] || fail "no $file in the output directory"
 done
 header=$(head -1 "$work/run/frames.csv")
-[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,corners_detected,corners_masked,median_depth,motion_over_depth,mask_age_frames,mask_age_s,mapper_wait_ms,reason" ] ||
+[ "$header" = "timestamp,state,tracked_points,keypoints_extracted,keypoints_rejected,new_keyframe,keyframe_deferred,segmentation_ms,extraction_ms,tracking_ms,mapping_ms,total_ms,local_keyframes,local_points_in_view,corners_detected,corners_masked,median_depth,motion_over_depth,mask_age_frames,mask_age_s,mask_source,mapper_wait_ms,reason" ] ||
   fail "frames.csv header: $header"
 rows=$(($(wc -l < "$work/run/frames.csv") - 1))
 [ "$rows" -eq 60 ] || fail "frames.csv has $rows rows for 60 frames"

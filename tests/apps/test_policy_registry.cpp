@@ -6,6 +6,7 @@
 #include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/presets.hpp"
+#include "maskslam/segment/with_fallback.hpp"
 #include "maskslam/sim/synthetic_sequence.hpp"
 #include "maskslam/testing/rejector_conformance.hpp"
 #include "maskslam/testing/segmenter_conformance.hpp"
@@ -58,6 +59,20 @@ TEST_CASE("A registry segmenter gives the masks of the segmenter it holds", "[ap
   }
   CHECK(any.target<MotionSegmenter>() != nullptr);
   CHECK(any.target<EndoscopeSegmenter>() == nullptr);
+}
+
+TEST_CASE("A registry segmenter with a fallback hands out the fallback's masks; one without hands out none",
+          "[app][registry]") {
+  const auto frames = testing::conformance_frames();
+  AnySegmenter plain = make_segmenter("motion");
+  AnySegmenter with = AnySegmenter(WithFallback<AnySegmenter, AnySegmenter>(make_segmenter("motion"), make_segmenter("gt")));
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const SegmentationInput input{frames[i].image, double(i), &frames[i].ground_truth_mask};
+    CHECK(plain.segment_fallback(input).empty());
+    const cv::Mat fallback = with.segment_fallback(input);
+    REQUIRE(fallback.size() == frames[i].ground_truth_mask.size());
+    CHECK(cv::countNonZero(fallback != frames[i].ground_truth_mask) == 0);
+  }
 }
 
 TEST_CASE("Every rejector the registry names passes the conformance suite", "[app][registry]") {

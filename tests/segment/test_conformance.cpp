@@ -9,6 +9,7 @@
 #include "maskslam/segment/no_segmenter.hpp"
 #include "maskslam/segment/underwater.hpp"
 #include "maskslam/segment/union.hpp"
+#include "maskslam/segment/with_fallback.hpp"
 #include "maskslam/testing/segmenter_conformance.hpp"
 
 using namespace maskslam;
@@ -85,6 +86,27 @@ TEST_CASE("Every shipped segmenter passes the conformance check", "[segment][con
   check([] { return UnionSegmenter<EndoscopeSegmenter, MotionSegmenter>{}; });
   using Parallel = UnionSegmenter<UnderwaterSegmenter, MotionSegmenter>;
   check([] { return Parallel({}, {}, Parallel::Options{.parallel = true}); });
+  check([] { return WithFallback<MotionSegmenter, EndoscopeSegmenter>{}; });
+}
+
+namespace {
+
+// A fallback that breaks the contract (0/1 values) is caught like a primary that does.
+struct SloppyFallback {
+  cv::Mat segment(const SegmentationInput& input) { return GroundTruthMasks{}.segment(input); }
+  cv::Mat segment_fallback(const SegmentationInput& input) { return cv::Mat::ones(input.image.size(), CV_8UC1); }
+};
+
+}  // namespace
+
+static_assert(ProvidesFallbackSegmentation<SloppyFallback> && !ProvidesFallbackSegmentation<MotionSegmenter>);
+
+TEST_CASE("The conformance check holds a segmenter's fallback to the same contract", "[segment][conformance]") {
+  const auto report =
+      testing::check_segmenter_conformance([] { return SloppyFallback{}; }, testing::conformance_frames());
+  INFO(report.summary());
+  CHECK(report.failures.size() == testing::conformance_frames().size());
+  CHECK(report.summary().find("neither 0 nor 255") != std::string::npos);
 }
 
 TEST_CASE("GroundTruthMasks reports a missing or misfit mask", "[segment][ground_truth]") {

@@ -33,6 +33,15 @@ concept Segmenter = std::movable<S> && requires(S& segmenter, const Segmentation
   { segmenter.segment(input) } -> std::same_as<cv::Mat>;
 };
 
+/// A segmenter that can also mask a frame with a cheaper rule of its own, for frames whose carried mask has
+/// grown stale (SystemConfig::max_mask_age_s); an empty result means it has none, and the carried mask is
+/// grown instead. segment_fallback() may run on the tracking thread while segment() runs on the segmentation
+/// thread, so the two must share no state (segment/with_fallback.hpp).
+template <class S>
+concept ProvidesFallbackSegmentation = Segmenter<S> && requires(S& segmenter, const SegmentationInput& input) {
+  { segmenter.segment_fallback(input) } -> std::same_as<cv::Mat>;
+};
+
 namespace detail {
 
 template <class S>

@@ -25,6 +25,8 @@ class AnySegmenter {
 
   /// The held segmenter's mask. Throws std::logic_error on a moved-from AnySegmenter.
   cv::Mat segment(const SegmentationInput& input) { return held().segment(input); }
+  /// The held segmenter's fallback mask (ProvidesFallbackSegmentation); empty when it has no fallback.
+  cv::Mat segment_fallback(const SegmentationInput& input) { return held().segment_fallback(input); }
 
   /// The held segmenter if it is an S, else nullptr (as std::function::target).
   template <class S>
@@ -37,11 +39,16 @@ class AnySegmenter {
   struct Concept {
     virtual ~Concept() = default;
     virtual cv::Mat segment(const SegmentationInput& input) = 0;
+    virtual cv::Mat segment_fallback(const SegmentationInput& input) = 0;
   };
   template <class S>
   struct Model final : Concept {
     explicit Model(S s) : segmenter(std::move(s)) {}
     cv::Mat segment(const SegmentationInput& input) override { return segmenter.segment(input); }
+    cv::Mat segment_fallback(const SegmentationInput& input) override {
+      if constexpr (ProvidesFallbackSegmentation<S>) return segmenter.segment_fallback(input);
+      return cv::Mat();
+    }
     S segmenter;
   };
 

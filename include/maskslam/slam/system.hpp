@@ -41,6 +41,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/camera.hpp"
+#include "maskslam/segment/mask_ops.hpp"
 #include "maskslam/place/vocabulary.hpp"
 #include "maskslam/slam/elapsed.hpp"
 #include "maskslam/slam/backend_ref.hpp"
@@ -196,8 +197,11 @@ class System {
       if (worker_error_) std::rethrow_exception(worker_error_);
     }
     result.segmentation_ms = segmentation_ms;
-    result.mask_age_frames = int(frame.index - mask_source_.index);
-    result.mask_age_s = timestamp - mask_source_.timestamp;
+    result.mask_source = mask_kind_;
+    if (mask_kind_ != MaskSource::Fallback) {
+      result.mask_age_frames = int(frame.index - mask_source_.index);
+      result.mask_age_s = timestamp - mask_source_.timestamp;
+    }
     result.extraction_ms = extraction_ms;
     result.map_corrections = map_corrections_;
     result.total_ms = detail::milliseconds_since(start);
@@ -285,7 +289,26 @@ class System {
 
   // The segmenter's mask on every segment_every-th frame, and on the frames between the last one carried to
   // them. With segment_every 1 the segmenter's mask is all there is, as it was before carrying existed.
+  // The frame's mask: the segmenter's, or a carried one; past max_mask_age_s the fallback's or a grown one.
   cv::Mat mask_for(const SegmentationInput& input) {
+    cv::Mat mask = newest_mask(input);
+    mask_kind_ = mask_source_.index == frame_index_ ? MaskSource::Segmented : MaskSource::Carried;
+    const bool stale = mask_kind_ == MaskSource::Carried && config_.max_mask_age_s > 0 &&
+                       input.timestamp - mask_source_.timestamp > config_.max_mask_age_s;
+    if (!stale) return mask;
+    if constexpr (ProvidesFallbackSegmentation<S>) {
+      if (cv::Mat own = segmenter_.segment_fallback(input); !own.empty()) {
+        mask_kind_ = MaskSource::Fallback;
+        return own;
+      }
+    }
+    mask_kind_ = MaskSource::StaleGrown;
+    cv::Mat grown = mask.clone();  // the carrier may hand back the stored mask itself
+    detail::morph(grown, cv::MORPH_DILATE, config_.stale_mask_grow);
+    return grown;
+  }
+
+  cv::Mat newest_mask(const SegmentationInput& input) {
     if (segmentation_) {
       typename detail::SegmentationWorker<S>::Mask newest = segmentation_->submit(input, frame_index_);
       mask_source_.index = newest.index;
@@ -383,13 +406,15 @@ class System {
   LoopCloser loop_closer_;
   OrbFeatures previous_features_;
   /// The last mask the segmenter made, the image and frame it was made on (segment_every > 1 keeps them).
-  struct MaskSource {
+  struct SegmentedFrame {
     cv::Mat mask;
     cv::Mat image;
     std::uint64_t index = 0;
     double timestamp = 0.0;
   };
-  MaskSource mask_source_;
+  SegmentedFrame mask_source_;
+  /// Where the last frame's mask came from (mask_for()).
+  MaskSource mask_kind_ = MaskSource::Segmented;
   MaskCarrier carrier_;
   /// The segmenter's own thread, with asynchronous_segmentation; stopped before the segmenter goes.
   std::unique_ptr<detail::SegmentationWorker<S>> segmentation_;

@@ -154,6 +154,11 @@ struct SystemConfig {
   /// each frame takes the newest mask there is, carried to it (only the first frame waits for its mask).
   /// Needs `deterministic` off and `segment_every` 1; the masks then depend on the timing, runs do not repeat.
   bool asynchronous_segmentation = false;
+  /// A carried mask older than this (seconds of frame time; 0: no bound) is stale: a segmenter with a
+  /// fallback (ProvidesFallbackSegmentation, e.g. WithFallback) masks the frame itself with its fallback,
+  /// any other has its carried mask grown by `stale_mask_grow` pixels more. TrackResult::mask_source says which.
+  double max_mask_age_s = 0.5;
+  int stale_mask_grow = 8;  ///< pixels, 0..64
   /// Single-threaded and bit-for-bit repeatable: segmentation, extraction, tracking and mapping run inline,
   /// in order, on the caller's thread (with CeresBackend at its default one thread). OpenCV's worker pool is
   /// the process's: cv::setNumThreads(1) keeps OpenCV's functions on that thread too, as the SLAM programs'

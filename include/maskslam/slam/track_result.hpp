@@ -19,6 +19,24 @@ inline const char* to_string(TrackingState state) {
   return "unknown";
 }
 
+/// Where a frame's mask came from.
+enum class MaskSource {
+  Segmented,   ///< the segmenter ran on this frame
+  Carried,     ///< a mask of an earlier frame carried to it, within SystemConfig::max_mask_age_s
+  StaleGrown,  ///< carried from longer ago than that, and grown by SystemConfig::stale_mask_grow
+  Fallback,    ///< carried from longer ago than that, so the segmenter's fallback masked the frame
+};
+
+inline const char* to_string(MaskSource source) {
+  switch (source) {
+    case MaskSource::Segmented: return "segmented";
+    case MaskSource::Carried: return "carried";
+    case MaskSource::StaleGrown: return "stale_grown";
+    case MaskSource::Fallback: return "fallback";
+  }
+  return "unknown";
+}
+
 /// What System::track made of one image.
 struct TrackResult {
   TrackingState state = TrackingState::Initializing;
@@ -46,10 +64,11 @@ struct TrackResult {
   /// Relocalisation had failed for TrackerOptions::new_map_after_lost_seconds: the map was set aside at
   /// this frame (System::set_aside_maps()) and a new one is initialised from the next frames.
   bool new_map = false;
-  /// Frames and seconds since the image the frame's mask was computed on: 0 when the segmenter ran on this
-  /// frame, more when the mask was carried (SystemConfig::segment_every).
+  /// Frames and seconds since the image the frame's mask was computed on: 0 when the segmenter (or its
+  /// fallback) ran on this frame, more when the mask was carried (SystemConfig::segment_every).
   int mask_age_frames = 0;
   double mask_age_s = 0.0;
+  MaskSource mask_source = MaskSource::Segmented;
   /// The keyframe the frame became, when new_keyframe.
   std::optional<KeyFrameId> keyframe;
   /// The frame needed to become a keyframe but the threaded mapper was busy: its local bundle adjustment was

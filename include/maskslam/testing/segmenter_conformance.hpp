@@ -176,6 +176,19 @@ ConformanceReport check_segmenter_conformance(Factory make_segmenter, const std:
   } catch (const std::exception& error) {
     failures.push_back(std::string("valid frame after refused input: threw ") + error.what());
   }
+
+  // The fallback keeps the same contract, or says it has none with an empty mask.
+  if constexpr (ProvidesFallbackSegmentation<std::invoke_result_t<Factory&>>) {
+    try {
+      auto segmenter = make_segmenter();
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const cv::Mat fallback = segmenter.segment_fallback(detail::input_of(frames[i], i));
+        if (!fallback.empty()) detail::check_mask(fallback, frames[i].image, i, failures);
+      }
+    } catch (const std::exception& error) {
+      failures.push_back(std::string("segment_fallback on valid frames: threw ") + error.what());
+    }
+  }
   return report;
 }
 
