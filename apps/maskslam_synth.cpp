@@ -23,15 +23,20 @@ constexpr const char* kUsage =
     "                      [--look clean|real] [--noise SIGMA] [--no-overlay] [--no-vignetting]\n"
     "                      [--motion-blur | --no-motion-blur] [--exposure X] [--gain A] [--white-balance A]\n"
     "                      [--gain-period S] [--defocus R] [--focus D] [--distortion K1,K2,P1,P2[,K3]]\n"
-    "                      [--jpeg Q] [--preview FRAME PNG]\n"
+    "                      [--jpeg Q] [--image-circle X] [--haze D] [--wet S] [--turbidity X] [--caustics S]\n"
+    "                      [--marine-snow N] [--cloud-shadows S] [--preview FRAME PNG]\n"
     "Same arguments give byte-identical output. --static: the same camera path without moving objects.\n"
     "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
     "--look: clean (default) renders without camera effects; real sets the world's preset of noise, motion\n"
-    "  blur, defocus, gain drift, lens distortion and JPEG (docs/worlds.md); the flags below override it.\n"
+    "  blur, defocus, gain drift, lens distortion and JPEG, and of its scene effects (docs/worlds.md); the\n"
+    "  flags below override it.\n"
     "--motion-blur: average five instants over the exposure (X of the frame interval, default 0.5).\n"
     "--gain A, --white-balance A: auto-exposure and per-channel drift amplitudes; --gain-period S seconds.\n"
     "--defocus R: disc blur of R pixels (at infinity with --focus D metres); --jpeg Q: quality 1..100, 0 none.\n"
     "--distortion: OpenCV's k1,k2,p1,p2[,k3], written to camera.yaml; ground truth resampled alike.\n"
+    "--image-circle X: black beyond X of half the diagonal (masked); --haze D: smoke of density D per metre.\n"
+    "--wet S: endoscope glints; --turbidity X: underwater attenuation times X; --caustics S: underwater\n"
+    "  sunlight; --marine-snow N: flakes (masked); --cloud-shadows S: driving. 0 (turbidity 1) is none.\n"
     "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
 
 // The five coefficients of --distortion, comma-separated (k3 optional).
@@ -127,6 +132,13 @@ int main(int argc, char** argv) {
       else if (flag == "--focus") options.focus_distance = maskslam::parse_number(flag, value);
       else if (flag == "--distortion") options.distortion = parse_distortion(flag, value);
       else if (flag == "--jpeg") options.jpeg_quality = maskslam::parse_integer(flag, value);
+      else if (flag == "--image-circle") options.image_circle = maskslam::parse_number(flag, value);
+      else if (flag == "--haze") options.haze_density = maskslam::parse_number(flag, value);
+      else if (flag == "--wet") options.wet_specular = maskslam::parse_number(flag, value);
+      else if (flag == "--turbidity") options.water_turbidity = maskslam::parse_number(flag, value);
+      else if (flag == "--caustics") options.caustics = maskslam::parse_number(flag, value);
+      else if (flag == "--marine-snow") options.marine_snow = maskslam::parse_integer(flag, value);
+      else if (flag == "--cloud-shadows") options.cloud_shadows = maskslam::parse_number(flag, value);
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;

@@ -26,6 +26,9 @@ constexpr double kMaxDefocusScale = 2.0;
 constexpr double kDefocusLayerStep = 0.5;
 // A distortion is refused when the canvas it needs is wider or taller than this many times the image.
 constexpr int kMaxCanvasScale = 3;
+// Width of the image circle's soft rim as a fraction of its radius: a few pixels, as a field stop slightly
+// out of focus gives.
+constexpr double kCircleRim = 0.015;
 
 // Smooth wave in [-1, 1] of time t; `slot` picks an independent set of phases.
 double gain_wave(std::uint64_t seed, double period, int slot, double t) {
@@ -74,14 +77,19 @@ WorldOptions with_look(WorldOptions options, const std::string& kind, Look look)
     double noise_sigma, exposure, defocus_radius, focus_distance, gain_amplitude, white_balance_amplitude, gain_period;
     LensDistortion distortion;
     int jpeg_quality;
+    // The scene's look; the options left at their defaults do nothing in the other worlds.
+    double image_circle, haze_density, wet_specular, water_turbidity, caustics;
+    int marine_snow;
+    double cloud_shadows;
   };
   // Chosen by eye, not fitted to real footage: the endoscope's light source pumps its gain and its wide lens
   // bends most, focused at 4 cm; the car's camera has a short shutter and a mild lens; the diver's camera is
-  // the noisiest, focused at 2 m, and its colours drift most.
+  // the noisiest, focused at 2 m, and its colours drift most. The endoscope's image circle is clipped at the
+  // top and bottom, as a laparoscope's often is, and a light smoke veils a quarter at 10 cm.
   static constexpr Preset kReal[] = {
-      {"endoscope", 3.0, 0.5, 1.5, 0.04, 0.25, 0.03, 6.0, {-0.18, 0.03, 0.0, 0.0, 0.0}, 80},
-      {"driving", 2.0, 0.3, 0.8, 0.0, 0.2, 0.03, 10.0, {-0.08, 0.01, 0.0005, -0.0005, 0.0}, 75},
-      {"underwater", 4.0, 0.6, 1.2, 2.0, 0.2, 0.06, 8.0, {-0.15, 0.03, 0.0, 0.0, 0.0}, 70},
+      {"endoscope", 3.0, 0.5, 1.5, 0.04, 0.25, 0.03, 6.0, {-0.18, 0.03, 0.0, 0.0, 0.0}, 80, 0.72, 3.0, 1.0, 1.0, 0.0, 0, 0.0},
+      {"driving", 2.0, 0.3, 0.8, 0.0, 0.2, 0.03, 10.0, {-0.08, 0.01, 0.0005, -0.0005, 0.0}, 75, 0.0, 0.0, 0.0, 1.0, 0.0, 0, 0.5},
+      {"underwater", 4.0, 0.6, 1.2, 2.0, 0.2, 0.06, 8.0, {-0.15, 0.03, 0.0, 0.0, 0.0}, 70, 0.0, 0.0, 0.0, 1.4, 0.3, 1500, 0.0},
   };
   for (const Preset& preset : kReal) {
     if (kind != preset.world) continue;
@@ -96,6 +104,14 @@ WorldOptions with_look(WorldOptions options, const std::string& kind, Look look)
     options.gain_period = preset.gain_period;
     options.distortion = preset.distortion;
     options.jpeg_quality = preset.jpeg_quality;
+    options.image_circle = preset.image_circle;
+    options.haze_density = preset.haze_density;
+    options.haze_colour = {210.0, 215.0, 225.0};  // cautery smoke: a warm white under the lamp
+    options.wet_specular = preset.wet_specular;
+    options.water_turbidity = preset.water_turbidity;
+    options.caustics = preset.caustics;
+    options.marine_snow = preset.marine_snow;
+    options.cloud_shadows = preset.cloud_shadows;
     return options;
   }
   detail::unknown_world(kind);
@@ -203,6 +219,39 @@ void apply_defocus(const WorldOptions& options, const cv::Mat& depth, cv::Mat& i
       out[x] = blurred[layer].at<cv::Vec3f>(y, x) * (1.0f - f) + blurred[layer + 1].at<cv::Vec3f>(y, x) * f;
     }
   }
+}
+
+void apply_haze(const WorldOptions& options, const PinholeCamera& camera, RenderBuffers& buffers) {
+  const cv::Vec3f colour(options.haze_colour);
+  for (int y = 0; y < buffers.image.rows; ++y) {
+    const float* z = buffers.depth.ptr<float>(y);
+    auto* pixel = buffers.image.ptr<cv::Vec3f>(y);
+    const double v = (y - camera.cy) / camera.fy;
+    for (int x = 0; x < buffers.image.cols; ++x) {
+      const double u = (x - camera.cx) / camera.fx;
+      const auto t = static_cast<float>(z[x] > 0 ? std::exp(-options.haze_density * z[x] * std::sqrt(u * u + v * v + 1.0)) : 0.0);
+      pixel[x] = pixel[x] * t + colour * (1.0f - t);
+    }
+  }
+}
+
+cv::Mat apply_image_circle(double fraction, const PinholeCamera& camera, RenderBuffers& buffers) {
+  const double radius = fraction * 0.5 * std::hypot(camera.width, camera.height);
+  const double rim = kCircleRim * radius;
+  cv::Mat outside(buffers.image.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < outside.rows; ++y) {
+    auto* pixel = buffers.image.ptr<cv::Vec3f>(y);
+    int* ids = buffers.instances.ptr<int>(y);
+    auto* out = outside.ptr<std::uint8_t>(y);
+    for (int x = 0; x < outside.cols; ++x) {
+      const double s = std::clamp((radius - std::hypot(x - camera.cx, y - camera.cy)) / rim, 0.0, 1.0);
+      if (s >= 1.0) continue;
+      pixel[x] *= static_cast<float>(s * s * (3.0 - 2.0 * s));
+      ids[x] = kNoSurfaceInstance;
+      out[x] = 255;
+    }
+  }
+  return outside;
 }
 
 void apply_jpeg(int quality, cv::Mat& image) {

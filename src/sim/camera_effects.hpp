@@ -37,6 +37,13 @@ void apply_lens(const LensMap& lens, RenderBuffers& buffers);
 // Disc blur of the CV_32FC3 image by options' circle of confusion, from the z-depth (0 = at infinity).
 void apply_defocus(const WorldOptions& options, const cv::Mat& depth, cv::Mat& image);
 
+// Veils the CV_32FC3 image with options' haze along each pixel's ray through `camera` (depth 0: fully).
+void apply_haze(const WorldOptions& options, const PinholeCamera& camera, RenderBuffers& buffers);
+
+// Blackens the image beyond the image circle of `fraction` times half the diagonal round camera's principal
+// point, darkening a soft rim inside it, and gives rim and surround kNoSurfaceInstance. Returns them, CV_8UC1 255.
+cv::Mat apply_image_circle(double fraction, const PinholeCamera& camera, RenderBuffers& buffers);
+
 // JPEG round trip of a CV_8UC3 image at `quality` (1..100), in memory.
 void apply_jpeg(int quality, cv::Mat& image);
 

@@ -24,6 +24,11 @@ constexpr double kCameraSpeed = 9.0;
 constexpr double kCornerControl = 8.0;   // route control points this far before and after an intersection
 constexpr double kCellRange = 140.0;     // cells further than this are not built into a frame
 constexpr double kSunElevation = 0.85;
+// Cloud shadows: a fractal cover, 320 m per tile, thresholded to clouds some 30 to 80 m across with soft
+// edges, blown across the city at about 4 m/s.
+constexpr double kCloudTile = 320.0;
+constexpr int kCloudSize = 256;
+const Eigen::Vector2d kWind(3.2, 2.4);
 
 enum MaterialId : int {
   kGround = 0,
@@ -364,7 +369,8 @@ class DrivingModel;
 
 class DrivingScene : public FrameScene {
  public:
-  explicit DrivingScene(const DrivingModel& model) : model_(model) {}
+  // t is the scene's time.
+  DrivingScene(const DrivingModel& model, double t) : model_(model), time_(t) {}
   void trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                          SurfaceHit& hit) const override {
     if (direction.z() >= -1e-9) return;
@@ -382,6 +388,7 @@ class DrivingScene : public FrameScene {
 
  private:
   const DrivingModel& model_;
+  double time_;
 };
 
 class DrivingModel : public SceneModel {
@@ -404,6 +411,16 @@ class DrivingModel : public SceneModel {
     moving_glass_ = MipTexture(moving_glass_texture(rng), 2.0 / 256);
     wheel_ = MipTexture(wheel_texture(), 0.8 / 128);
     van_ = MipTexture(van_texture(rng), 8.0 / 1024);
+    if (options.cloud_shadows > 0) {
+      // Its own generator, so that the clouds leave every other texture of the seed as it was.
+      std::mt19937 cloud_rng(static_cast<std::uint32_t>(options.seed * 2246822519u + 29));
+      cv::Mat cover = tileable_fractal(kCloudSize, 4, 5, cloud_rng);
+      for (float& c : cv::Mat_<float>(cover)) c = std::clamp((c - 0.45f) / 0.2f, 0.0f, 1.0f);
+      cv::Mat bgr;
+      cv::cvtColor(cover, bgr, cv::COLOR_GRAY2BGR);
+      bgr.convertTo(bgr, CV_8UC3, 255.0);
+      clouds_ = MipTexture(bgr, kCloudTile / kCloudSize);
+    }
     materials_.resize(kMaterialCount);
     materials_[kGround] = {&asphalt_, {1, 1, 1}, 0, 1};
     static const cv::Vec3f kFacadeTints[3] = {{1.0f, 1.0f, 1.0f}, {0.95f, 1.0f, 1.05f}, {1.0f, 0.95f, 0.9f}};
@@ -435,7 +452,7 @@ class DrivingModel : public SceneModel {
   }
 
   std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const override {
-    auto scene = std::make_unique<DrivingScene>(*this);
+    auto scene = std::make_unique<DrivingScene>(*this, t);
     const Eigen::Vector3d eye = T_world_camera.translation();
     const int i0 = static_cast<int>(std::floor((eye.x() - kCellRange) / kBlock));
     const int i1 = static_cast<int>(std::floor((eye.x() + kCellRange) / kBlock));
@@ -451,6 +468,12 @@ class DrivingModel : public SceneModel {
   const std::vector<Material>& materials() const { return materials_; }
   const MipTexture& paving() const { return paving_; }
   const MipTexture& lawn() const { return lawn_; }
+  // Share of the sunlight that clouds hold back at ground point (x, y) at time t (with cloud_shadows > 0).
+  double cloud_shade(double x, double y, double t) const {
+    const Eigen::Vector2d p = Eigen::Vector2d(x, y) - kWind * t;
+    // A footprint of 1 m: the cover has no detail finer than a texel, and one level is cheaper than a blend.
+    return options().cloud_shadows * clouds_.sample(p.x(), p.y(), kCloudTile / kCloudSize)[0];
+  }
 
  private:
   // A random walk over the street grid (or one block round for a loop), with control points just before
@@ -656,14 +679,16 @@ class DrivingModel : public SceneModel {
   double speed_ = kCameraSpeed;
   std::array<MipTexture, 3> facades_;
   MipTexture asphalt_, paving_, lawn_, car_, glass_, cloth_, moving_glass_, wheel_, van_;
+  MipTexture clouds_;  // only with options().cloud_shadows
   std::array<MipTexture, 5> moving_cars_;
   std::vector<Material> materials_;
   int moving_count_ = 6;
   std::vector<double> phases_;
 };
 
-// Sun and sky light (no shadows) and a distance haze towards the horizon colour.
-cv::Vec3f DrivingScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& direction, SurfaceHit& hit,
+// Sun and sky light (no cast shadows; clouds' shadows with cloud_shadows) and a distance haze towards the
+// horizon colour.
+cv::Vec3f DrivingScene::shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, SurfaceHit& hit,
                               double footprint) const {
   const cv::Vec3f horizon(235.0f, 225.0f, 215.0f);
   const cv::Vec3f zenith(215.0f, 160.0f, 110.0f);
@@ -693,7 +718,12 @@ cv::Vec3f DrivingScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& dir
     for (int k = 0; k < 3; ++k) albedo[k] *= material.tint[k];
   }
   const Eigen::Vector3d sun = Eigen::Vector3d(0.4, 0.3, kSunElevation).normalized();
-  const auto light = static_cast<float>(0.5 + 0.6 * std::max(0.0, hit.normal.dot(sun)));
+  double sunlit = 0.6 * std::max(0.0, hit.normal.dot(sun));
+  if (model_.options().cloud_shadows > 0) {
+    const Eigen::Vector3d p = origin + hit.t * direction;
+    sunlit *= 1.0 - model_.cloud_shade(p.x(), p.y(), time_);
+  }
+  const auto light = static_cast<float>(0.5 + sunlit);
   const auto haze = static_cast<float>(1.0 - std::exp(-hit.t / 350.0));
   const cv::Vec3f lit = albedo * (255.0f * light);
   return lit + haze * (horizon - lit);

@@ -21,6 +21,11 @@ constexpr int kTissueSize = 2048;
 constexpr double kLightReference = 0.04;     // distance at which the lamp gives unit irradiance
 constexpr int kMaxInstruments = 3;
 constexpr double kSweep = 0.012;            // amplitude of an instrument aim point, metres at 45 mm
+// Wet glints: a mucus film's bumps, 4 mm per tile at 0.5 mm each, tilt the normal by up to this much for a
+// narrow second highlight.
+constexpr double kMucusTile = 0.004;
+constexpr double kMucusTilt = 0.5;
+constexpr double kGlintShininess = 400.0;
 constexpr int kTissueMaterial = 0;
 constexpr int kShaftMaterial = 1;
 constexpr int kJawMaterial = 2;
@@ -161,6 +166,17 @@ cv::Mat jaw_texture(std::mt19937& rng) {
   return out;
 }
 
+// Three independent tileable noise fields in the channels: the tilt of the mucus film's normal, about 0.5.
+cv::Mat mucus_texture(std::mt19937& rng) {
+  const int n = 256;
+  std::vector<cv::Mat> channels;
+  for (int c = 0; c < 3; ++c) channels.push_back(tileable_noise(n, 8, rng) * 255.0);
+  cv::Mat out;
+  cv::merge(channels, out);
+  out.convertTo(out, CV_8UC3);
+  return out;
+}
+
 class EndoscopeModel;
 
 class EndoscopeScene : public FrameScene {
@@ -221,6 +237,11 @@ class EndoscopeModel : public SceneModel {
     // A generator of its own, so that the instrument phases drawn below keep their values per seed.
     std::mt19937 jaw_rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 17));
     jaw_ = MipTexture(jaw_texture(jaw_rng), 0.005 / 256);
+    if (options.wet_specular > 0) {
+      // Its own generator too, so that wet tissue keeps every other texture and phase of the seed.
+      std::mt19937 mucus_rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 23));
+      mucus_ = MipTexture(mucus_texture(mucus_rng), kMucusTile / 256);
+    }
     materials_ = {{&tissue_, {1.0f, 1.0f, 1.0f}, 0.35f, 60.0f},
                   {&shaft_, {0.62f, 0.63f, 0.66f}, 0.9f, 30.0f},
                   {&jaw_, {0.45f, 0.45f, 0.48f}, 0.8f, 20.0f}};
@@ -262,6 +283,7 @@ class EndoscopeModel : public SceneModel {
 
   const std::vector<LumenSphere>& spheres() const { return spheres_; }
   const std::vector<Material>& materials() const { return materials_; }
+  const MipTexture& mucus() const { return mucus_; }
 
  private:
   // Instruments leave working channels beside the lens, aim at a wandering point ahead and open their jaws.
@@ -320,6 +342,7 @@ class EndoscopeModel : public SceneModel {
   MipTexture tissue_;
   MipTexture shaft_;
   MipTexture jaw_;
+  MipTexture mucus_;  // only with wet_specular
   std::vector<Material> materials_;
   int instrument_count_ = 2;
   std::array<std::array<double, 3>, kMaxInstruments> phases_{};
@@ -383,7 +406,15 @@ cv::Vec3f EndoscopeScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& d
   const double distance = std::max(hit.t, 0.004);
   const auto falloff = static_cast<float>(kLightReference * kLightReference / (distance * distance));
   const auto diffuse = static_cast<float>(0.06 + cos_incidence) * falloff;
-  const auto highlight = static_cast<float>(material.specular * std::pow(cos_incidence, material.shininess)) * falloff;
+  auto highlight = static_cast<float>(material.specular * std::pow(cos_incidence, material.shininess)) * falloff;
+  const double wet = model_.options().wet_specular;
+  if (wet > 0 && hit.material == kTissueMaterial) {
+    // Far away the mip levels average the bumps flat, and the glints merge into the broad highlight.
+    const cv::Vec3f bump = model_.mucus().sample(hit.uv.x(), hit.uv.y(), footprint);
+    const Eigen::Vector3d tilted =
+        (hit.normal + 2.0 * kMucusTilt * Eigen::Vector3d(bump[0] - 0.5, bump[1] - 0.5, bump[2] - 0.5)).normalized();
+    highlight += static_cast<float>(wet * std::pow(std::max(0.0, -tilted.dot(direction)), kGlintShininess)) * falloff;
+  }
   cv::Vec3f out;
   for (int k = 0; k < 3; ++k) out[k] = 255.0f * (1.0f - std::exp(-1.6f * (albedo[k] * diffuse + highlight)));
   return out;

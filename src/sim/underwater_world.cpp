@@ -31,10 +31,15 @@ constexpr int kParticleCount = 240;
 constexpr int kCloudCount = 2;
 constexpr int kPuffsPerCloud = 5;
 
-enum MaterialId : int { kSeabed = 0, kRock = 1, kFish0 = 2, kDust = 5, kParticle = 6, kMaterialCount = 7 };
+enum MaterialId : int { kSeabed = 0, kRock = 1, kFish0 = 2, kDust = 5, kParticle = 6, kSnow = 7, kMaterialCount = 8 };
 
 const cv::Vec3f kBeta(0.12f, 0.15f, 0.35f);      // attenuation per metre, B G R
 const cv::Vec3f kVeiling(0.30f, 0.22f, 0.04f);    // water colour A
+// Caustics: a web of sunlight 1.5 m per tile, and a second one at 1/1.37 of its scale, drifting apart.
+constexpr double kCausticTile = 1.5;
+constexpr int kCausticSize = 256;
+constexpr int kCausticCells = 8;
+const Eigen::Vector2d kCausticDrift[2] = {{0.11, 0.05}, {-0.06, 0.09}};  // metres per second
 
 cv::Mat seabed_texture(std::mt19937& rng) {
   const int n = 1024;
@@ -130,12 +135,52 @@ cv::Mat dust_texture(std::mt19937& rng) {
   return bgr;
 }
 
+// The caustic web: bright where a texel is nearly as close to its second-nearest jittered grid point as to
+// its nearest (the edges of a Voronoi diagram, wrapping at the tile's borders), as light focused by ripples is.
+// Hashed from the seed rather than drawn, so the world's other random streams stay as they were.
+cv::Mat caustic_texture(std::uint64_t seed) {
+  const int cell = kCausticSize / kCausticCells;
+  std::vector<cv::Point2d> points;
+  for (int j = 0; j < kCausticCells; ++j) {
+    for (int i = 0; i < kCausticCells; ++i) {
+      points.emplace_back((i + cell_uniform(seed, i, j, 0x0c4)) * cell, (j + cell_uniform(seed, i, j, 0x0c5)) * cell);
+    }
+  }
+  cv::Mat web(kCausticSize, kCausticSize, CV_32F);
+  for (int y = 0; y < kCausticSize; ++y) {
+    for (int x = 0; x < kCausticSize; ++x) {
+      double first = kInfinity, second = kInfinity;
+      for (int dj = -1; dj <= 1; ++dj) {
+        for (int di = -1; di <= 1; ++di) {
+          const int i = x / cell + di, j = y / cell + dj;
+          const int wi = (i + kCausticCells) % kCausticCells, wj = (j + kCausticCells) % kCausticCells;
+          const cv::Point2d p = points[static_cast<std::size_t>(wj * kCausticCells + wi)] +
+                                cv::Point2d((i - wi) * cell, (j - wj) * cell);
+          const double d = std::hypot(p.x - x, p.y - y);
+          if (d < first) {
+            second = first;
+            first = d;
+          } else {
+            second = std::min(second, d);
+          }
+        }
+      }
+      web.at<float>(y, x) = static_cast<float>(std::exp(-(second - first) / 2.5));
+    }
+  }
+  cv::Mat bgr;
+  cv::cvtColor(wrap_blur(web, 1.0), bgr, cv::COLOR_GRAY2BGR);
+  bgr.convertTo(bgr, CV_8UC3, 255.0);
+  return bgr;
+}
+
 class UnderwaterModel;
 
 class UnderwaterScene : public FrameScene {
  public:
-  // The lamp shines along the camera's optical axis `beam_axis` (world frame).
-  UnderwaterScene(const UnderwaterModel& model, const Eigen::Vector3d& beam_axis) : model_(model), beam_axis_(beam_axis) {}
+  // The lamp shines along the camera's optical axis `beam_axis` (world frame); t is the scene's time.
+  UnderwaterScene(const UnderwaterModel& model, const Eigen::Vector3d& beam_axis, double t)
+      : model_(model), beam_axis_(beam_axis), time_(t) {}
   void trace_environment(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                          SurfaceHit& hit) const override;
   cv::Vec3f shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, SurfaceHit& hit,
@@ -146,6 +191,7 @@ class UnderwaterScene : public FrameScene {
 
   const UnderwaterModel& model_;
   Eigen::Vector3d beam_axis_;
+  double time_;
 };
 
 class UnderwaterModel : public SceneModel {
@@ -169,6 +215,9 @@ class UnderwaterModel : public SceneModel {
     materials_[kFish0 + 2] = {&fish_, {0.16f, 0.28f, 0.38f}, 0.15f, 20};
     materials_[kDust] = {&dust_, {0.55f, 0.65f, 0.7f}, 0, 1};
     materials_[kParticle] = {&mottled_, {1.2f, 1.2f, 1.2f}, 0, 1};
+    // Marine snow: pale flakes that the lamp lights brightly near the lens.
+    materials_[kSnow] = {&mottled_, {2.5f, 2.5f, 2.5f}, 0, 1};
+    if (options.caustics > 0) caustics_ = MipTexture(caustic_texture(options.seed), kCausticTile / kCausticSize);
     fish_count_ = options.object_count == 0 ? 6 : options.object_count;
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     for (int k = 0; k < fish_count_ + kCloudCount * kPuffsPerCloud; ++k) {
@@ -177,7 +226,13 @@ class UnderwaterModel : public SceneModel {
     for (int k = 0; k < kParticleCount; ++k) {
       particles_.push_back({Eigen::Vector3d(uniform(rng), uniform(rng), uniform(rng)),
                             Eigen::Vector3d(uniform(rng) - 0.5, uniform(rng) - 0.5, uniform(rng) - 0.5),
-                            0.002 + 0.004 * uniform(rng)});
+                            0.002 + 0.004 * uniform(rng), kParticle});
+    }
+    // Hashed, not drawn from rng, so the snow leaves everything else of the seed as it was; flakes sink.
+    for (int k = 0; k < options.marine_snow; ++k) {
+      const auto u = [&](int slot) { return cell_uniform(seed_, k, slot, 0x5a0); };
+      particles_.push_back({Eigen::Vector3d(u(0), u(1), u(2)), Eigen::Vector3d(u(3) - 0.5, u(4) - 0.5, -0.25 - 0.25 * u(5)),
+                            0.0015 + 0.0025 * u(6), kSnow});
     }
   }
 
@@ -271,6 +326,16 @@ class UnderwaterModel : public SceneModel {
   double height_max() const { return height_max_; }
   const std::vector<Material>& materials() const { return materials_; }
 
+  // Sunlight the caustics (options().caustics > 0) bring to a static surface at p with normal n at time t, in
+  // units of the lamp's irradiance at kLampReference; `footprint` picks the web's mip level.
+  double caustic_light(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double t, double footprint) const {
+    if (n.z() <= 0) return 0.0;
+    const Eigen::Vector2d a = p.head<2>() + kCausticDrift[0] * t;
+    const Eigen::Vector2d b = 1.37 * Eigen::Vector2d(p.y(), -p.x()) + kCausticDrift[1] * t;
+    const double web = 0.5 * (caustics_.sample(a.x(), a.y(), footprint)[0] + caustics_.sample(b.x(), b.y(), footprint)[0]);
+    return options().caustics * web * n.z();
+  }
+
   SE3d path_pose_at(double object_time) const override {
     const double t = camera_time(object_time);
     const double s = start_s_ + speed_ * t;
@@ -286,7 +351,7 @@ class UnderwaterModel : public SceneModel {
   }
 
   std::unique_ptr<FrameScene> build_scene(double t, const SE3d& T_world_camera, double reach) const override {
-    auto scene = std::make_unique<UnderwaterScene>(*this, T_world_camera.rotation().col(2));
+    auto scene = std::make_unique<UnderwaterScene>(*this, T_world_camera.rotation().col(2), t);
     add_rocks(T_world_camera.translation(), scene->solids);
     if (options().moving_objects) add_life(t, T_world_camera, reach, scene->solids);
     return scene;
@@ -333,6 +398,7 @@ class UnderwaterModel : public SceneModel {
     Eigen::Vector3d unit_position;  // in the unit cube, scaled to the particle volume
     Eigen::Vector3d drift;          // in [-0.5, 0.5]^3, scaled to metres per second
     double radius;
+    int material;  // kParticle or kSnow
   };
 
   // Fractal heights rescaled so that no slope exceeds kMaxSlope: rays steeper than that cross the seabed
@@ -492,7 +558,7 @@ class UnderwaterModel : public SceneModel {
       speck.center = p;
       speck.half = Eigen::Vector3d::Constant(particle.radius);
       speck.instance = id++;
-      speck.material = kParticle;
+      speck.material = particle.material;
       solids.push_back(speck);
     }
   }
@@ -507,6 +573,7 @@ class UnderwaterModel : public SceneModel {
   double start_s_ = 0.0;
   double speed_ = kCameraSpeed;
   MipTexture seabed_, fish_, mottled_, dust_;
+  MipTexture caustics_;  // only with options().caustics
   std::vector<Material> materials_;
   int fish_count_ = 5;
   std::vector<std::array<double, 4>> phases_;
@@ -619,8 +686,10 @@ void UnderwaterScene::set_seabed_hit(const Eigen::Vector3d& origin, const Eigen:
   hit.material = kSeabed;
 }
 
-// I = J t + A (1 - t) per channel, J lit by the lamp at the camera (Gaussian beam, inverse square).
-cv::Vec3f UnderwaterScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& direction, SurfaceHit& hit,
+// I = J t + A (1 - t) per channel, t = exp(-beta_c turbidity d), J lit by the lamp at the camera (Gaussian
+// beam, inverse square) and by any caustics. Whether the seabed shows structure is the lamp's alone, so
+// caustics do not change the mask.
+cv::Vec3f UnderwaterScene::shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, SurfaceHit& hit,
                                  double footprint) const {
   if (hit.material < 0) return kVeiling * 255.0f;
   const Material& material = model_.materials()[static_cast<std::size_t>(hit.material)];
@@ -632,12 +701,17 @@ cv::Vec3f UnderwaterScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& 
   const double distance = std::max(hit.t, 0.2);
   const double irradiance = beam * kLampReference * kLampReference / (distance * distance) * (0.15 + 0.85 * cos_incidence);
   const double highlight = material.specular > 0 ? material.specular * std::pow(cos_incidence, material.shininess) : 0.0;
+  double lit = irradiance;
+  if (model_.options().caustics > 0 && hit.instance == kStaticInstance) {
+    lit += model_.caustic_light(origin + hit.t * direction, hit.normal, time_, footprint);
+  }
+  const double turbidity = model_.options().water_turbidity;
   cv::Vec3f out;
   double transmitted = 0.0;
   for (int k = 0; k < 3; ++k) {
-    const double transmission = std::exp(-kBeta[k] * hit.t);
+    const double transmission = std::exp(-(kBeta[k] * turbidity) * hit.t);
     transmitted += transmission / 3.0;
-    const double radiance = std::min(1.0, (1.1 * albedo[k] + highlight) * irradiance);
+    const double radiance = std::min(1.0, (1.1 * albedo[k] + highlight) * lit);
     out[k] = static_cast<float>(255.0 * (radiance * transmission + kVeiling[k] * (1.0 - transmission)));
   }
   if (hit.instance == kStaticInstance && transmitted * irradiance < kVisibleStructure) hit.instance = kNoSurfaceInstance;

@@ -113,6 +113,17 @@ void WorldOptions::validate() const {
     if (!(c.value >= -1 && c.value <= 1)) reject(c.name, c.value, "in [-1, 1]");
   }
   if (jpeg_quality < 0 || jpeg_quality > 100) reject("jpeg_quality", jpeg_quality, "in [1, 100] (0: none)");
+  if (!(image_circle >= 0 && image_circle <= 1)) reject("image_circle", image_circle, "in [0, 1]");
+  if (!(haze_density >= 0) || !std::isfinite(haze_density)) reject("haze_density", haze_density, "finite and >= 0");
+  for (int c = 0; c < 3; ++c) {
+    if (!(haze_colour[c] >= 0 && haze_colour[c] <= 255)) reject("haze_colour", haze_colour[c], "in [0, 255] per channel");
+  }
+  if (!(wet_specular >= 0 && wet_specular <= 4)) reject("wet_specular", wet_specular, "in [0, 4]");
+  if (!(water_turbidity >= 0 && water_turbidity <= 10)) reject("water_turbidity", water_turbidity, "in [0, 10]");
+  if (!(caustics >= 0 && caustics <= 1)) reject("caustics", caustics, "in [0, 1]");
+  // The flakes are solids the renderer bins per tile; beyond this they would dominate its cost.
+  if (marine_snow < 0 || marine_snow > 20000) reject("marine_snow", marine_snow, "in [0, 20000]");
+  if (!(cloud_shadows >= 0 && cloud_shadows <= 1)) reject("cloud_shadows", cloud_shadows, "in [0, 1]");
   // Only a bound against nonsense: whether the shifted camera stays in free space is the caller's to choose
   // (the endoscope's lumen is 4 cm across, the road several metres).
   const double offset = camera_offset.allFinite() ? camera_offset.cwiseAbs().maxCoeff() : camera_offset.sum();
@@ -195,9 +206,13 @@ RenderedFrame World::render(int frame) const {
   if (lens_) settings.vignetting_half_diagonal = 0.5 * std::hypot(options.width, options.height);
   detail::RenderBuffers buffers = render_at(*model_, canvas, out.timestamp, out.T_world_camera, reach, settings);
   if (options.motion_blur) blur_over_exposure(*model_, canvas, out.timestamp, reach, settings, buffers);
-  // Defocus before the lens resampling: it reads the canvas depth of the same pixels.
+  // Haze and defocus before the lens resampling: they read the canvas depth of the same pixels.
+  if (options.haze_density > 0) detail::apply_haze(options, canvas, buffers);
   if (options.defocus_radius > 0) detail::apply_defocus(options, buffers.depth, buffers.image);
   if (lens_) detail::apply_lens(*lens_, buffers);
+  // The field stop sits behind the lens, so the circle is round in the distorted image.
+  const cv::Mat outside_circle =
+      options.image_circle > 0 ? detail::apply_image_circle(options.image_circle, camera(), buffers) : cv::Mat();
   if (options.gain_amplitude > 0 || options.white_balance_amplitude > 0) {
     cv::multiply(buffers.image, cv::Scalar(camera_gain(options, out.timestamp)), buffers.image);
   }
@@ -222,6 +237,8 @@ RenderedFrame World::render(int frame) const {
     auto* m = out.mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < out.mask.cols; ++x) m[x] = untrusted(ids[x]) ? 255 : 0;
   }
+  // Whatever a world's predicate says of structureless pixels, the black surround offers nothing to track.
+  if (!outside_circle.empty()) out.mask.setTo(255, outside_circle);
   out.dynamic_fraction = fraction_of(out.instances, detail::moving_instance);
   out.mask_fraction = static_cast<double>(cv::countNonZero(out.mask)) / static_cast<double>(out.mask.total());
   return out;

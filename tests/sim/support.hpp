@@ -2,6 +2,7 @@
 
 // Helpers shared by the synthetic-world tests.
 
+#include <catch2/catch.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -32,6 +33,15 @@ inline bool identical(const cv::Mat& a, const cv::Mat& b) {
 inline bool same_ground_truth(const RenderedFrame& a, const RenderedFrame& b) {
   return identical(a.depth, b.depth) && identical(a.instances, b.instances) && identical(a.mask, b.mask) &&
          a.T_world_camera.matrix() == b.T_world_camera.matrix();
+}
+
+// Checks that default options altered by `set` fail validate() with an InputError naming `name`.
+template <class Set>
+void rejects(const char* name, Set set) {
+  WorldOptions options;
+  set(options);
+  INFO(name);
+  CHECK_THROWS_WITH(options.validate(), Catch::Contains(name));
 }
 
 inline cv::Mat grey(const cv::Mat& bgr) {

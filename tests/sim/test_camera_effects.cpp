@@ -263,12 +263,7 @@ TEST_CASE("the real look renders every effect, deterministically with any thread
 }
 
 TEST_CASE("bad camera-effect options are InputErrors naming the value", "[sim]") {
-  const auto rejects = [](const char* name, auto set) {
-    WorldOptions options;
-    set(options);
-    INFO(name);
-    CHECK_THROWS_WITH(options.validate(), Catch::Contains(name));
-  };
+  using testing::rejects;
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = -0.1; });
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = kNaN; });
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = 1.0; });

@@ -16,7 +16,9 @@
 //
 // The camera model after ray casting, in the order a camera applies it: motion blur over the exposure,
 // defocus, lens distortion, auto-exposure gain and white-balance drift, sensor noise, 8-bit quantisation,
-// burnt-in overlays, JPEG compression. Each is off by default; with_look(options, world, Look::Real) sets a
+// burnt-in overlays, JPEG compression. Scene effects come before it: the world's own (wet glints, turbid
+// water, caustics, marine snow, cloud shadows) while ray casting, haze after motion blur, the image circle
+// after the lens. Each is off by default; with_look(options, world, Look::Real) sets a
 // world's preset of them. The ground truth (pose, depth, instances, mask) stays that of the rays the image's
 // pixels show: defocus and compression change colours only, distortion resamples every buffer alike.
 //
@@ -114,6 +116,30 @@ struct WorldOptions {
   LensDistortion distortion;
   /// JPEG quality in [1, 100] the image is compressed at (in memory, image only); 0 for none.
   int jpeg_quality = 0;
+  /// The lens's image circle, as a fraction of half the image diagonal, in [0, 1]; 0 for none. Beyond it the
+  /// image is black (an endoscope's field stop), with a soft rim 1.5 % of the radius wide inside it; rim and
+  /// surround get kNoSurfaceInstance (so depth 0) and are masked, in every world.
+  double image_circle = 0.0;
+  /// Smoke or haze between the camera and the surfaces, per metre of ray, finite and >= 0; 0 for none. A pixel
+  /// whose ray is d long becomes I e^(-haze_density d) + haze_colour (1 - e^(-haze_density d)); pixels without
+  /// depth are veiled fully.
+  double haze_density = 0.0;
+  /// BGR grey levels of the haze, each in [0, 255].
+  cv::Vec3d haze_colour{200.0, 200.0, 200.0};
+  /// Endoscope only: strength in [0, 4] of the sharp glints of wet tissue (a mucus film's micro-relief tilts
+  /// the normal of a second, narrow highlight); 0 for none.
+  double wet_specular = 0.0;
+  /// Underwater only: multiplies the water's attenuation beta_c (B, G, R 0.12, 0.15, 0.35 per metre at 1), so
+  /// its backscatter too; in [0, 10]. Seabed that the lamp no longer shows through it is masked.
+  double water_turbidity = 1.0;
+  /// Underwater only: strength in [0, 1] of sunlight caustics drifting over the seabed and rocks; 0 for none.
+  double caustics = 0.0;
+  /// Underwater only: number of marine-snow flakes (1.5 to 4 mm, bright, sinking) in the 6 x 6 x 3 m box
+  /// round the camera that the particles fill, in [0, 20000]; each is a moving instance, so masked.
+  int marine_snow = 0;
+  /// Driving only: strength in [0, 1] of cloud shadows drifting over the scene (the sunlit share of the light
+  /// falls by up to this fraction); 0 for none.
+  double cloud_shadows = 0.0;
 
   /// Throws InputError naming the first bad value.
   void validate() const;
@@ -177,7 +203,9 @@ World make_world(const std::string& kind, const WorldOptions& options);
 cv::Vec3d camera_gain(const WorldOptions& options, double t);
 
 /// Camera looks: Clean, the options as given (by default today's clean renders); Real, a world's preset of
-/// sensor noise, motion blur, defocus, gain drift, lens distortion and JPEG (docs/worlds.md lists them).
+/// sensor noise, motion blur, defocus, gain drift, lens distortion and JPEG, and of its scene effects (the
+/// endoscope's image circle, smoke and wet glints; turbid water, caustics and marine snow; cloud shadows);
+/// docs/worlds.md lists them.
 enum class Look { Clean, Real };
 
 /// `options` with the camera effects of `look` for the world `kind` set (Clean: unchanged); InputError for
