@@ -39,6 +39,7 @@ TEST_CASE("effects switched off render byte-identical frames, and the clean look
     WorldOptions off = plain;
     off.gain_period = 3.0;      // read only with a gain amplitude
     off.focus_distance = 0.05;  // read only with a defocus radius
+    off.haze_colour = {10.0, 20.0, 30.0};  // read only with a haze density
     const RenderedFrame reference = make_world(name, plain).render(6);
     const RenderedFrame clean = make_world(name, with_look(plain, name, Look::Clean)).render(6);
     const RenderedFrame switched_off = make_world(name, off).render(6);

@@ -134,7 +134,7 @@ struct WorldOptions {
   double water_turbidity = 1.0;
   /// Underwater only: strength in [0, 1] of sunlight caustics drifting over the seabed and rocks; 0 for none.
   double caustics = 0.0;
-  /// Underwater only: number of marine-snow flakes (1.5 to 4 mm, bright, sinking) in the 6 x 6 x 3 m box
+  /// Underwater only: number of marine-snow flakes (radius 1.5 to 4 mm, bright, sinking) in the 6 x 6 x 3 m box
   /// round the camera that the particles fill, in [0, 20000]; each is a moving instance, so masked.
   int marine_snow = 0;
   /// Driving only: strength in [0, 1] of cloud shadows drifting over the scene (the sunlit share of the light
