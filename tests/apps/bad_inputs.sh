@@ -78,6 +78,8 @@ case_ synth_gain 2 "--gain: 'lots' is not a number" none -- "$synth" --world dri
 case_ synth_defocus 1 "defocus_radius = -2" none -- "$synth" --world driving --frames 3 --seed 1 --defocus -2
 case_ synth_distortion 2 "--distortion: '0.1,0' is not K1,K2,P1,P2[,K3]" none -- "$synth" --world underwater --frames 3 --seed 1 --distortion 0.1,0
 case_ synth_folding_lens 1 "does not map pixel" none -- "$synth" --world endoscope --frames 3 --seed 1 --distortion -0.9,0,0,0
+case_ synth_image_circle 2 "--image-circle: 'wide' is not a number" none -- "$synth" --world endoscope --frames 3 --seed 1 --image-circle wide
+case_ synth_marine_snow 1 "marine_snow = 30000" none -- "$synth" --world underwater --frames 3 --seed 1 --look real --marine-snow 30000
 case_ vocab_unknown 2 "unknown option --words" none -- "$bin/maskslam-vocab" --words 10
 case_ label_unknown 2 "unknown option --colour" none -- "$bin/maskslam-label" --method endoscope --colour red x.png
 # --out naming a file, or a place that cannot be created, is refused before the first frame.
