@@ -26,6 +26,11 @@ constexpr double kSweep = 0.012;            // amplitude of an instrument aim po
 constexpr double kMucusTile = 0.004;
 constexpr double kMucusTilt = 0.5;
 constexpr double kGlintShininess = 400.0;
+// Below this cosine between the tilted normal and the view, cos^400 < 6e-6: no glint worth its pow. And a
+// tilt of length at most 0.87 (each component within 0.5) turns the normal by at most 60 degrees (asin
+// 0.87), so a wall seen more obliquely than 74 degrees (cosine 0.27) cannot glint: its bumps go unsampled.
+constexpr double kGlintCosine = 0.97;
+constexpr double kGlintIncidence = 0.27;
 constexpr int kTissueMaterial = 0;
 constexpr int kShaftMaterial = 1;
 constexpr int kJawMaterial = 2;
@@ -408,12 +413,13 @@ cv::Vec3f EndoscopeScene::shade(const Eigen::Vector3d&, const Eigen::Vector3d& d
   const auto diffuse = static_cast<float>(0.06 + cos_incidence) * falloff;
   auto highlight = static_cast<float>(material.specular * std::pow(cos_incidence, material.shininess)) * falloff;
   const double wet = model_.options().wet_specular;
-  if (wet > 0 && hit.material == kTissueMaterial) {
+  if (wet > 0 && hit.material == kTissueMaterial && cos_incidence > kGlintIncidence) {
     // Far away the mip levels average the bumps flat, and the glints merge into the broad highlight.
     const cv::Vec3f bump = model_.mucus().sample(hit.uv.x(), hit.uv.y(), footprint);
     const Eigen::Vector3d tilted =
         (hit.normal + 2.0 * kMucusTilt * Eigen::Vector3d(bump[0] - 0.5, bump[1] - 0.5, bump[2] - 0.5)).normalized();
-    highlight += static_cast<float>(wet * std::pow(std::max(0.0, -tilted.dot(direction)), kGlintShininess)) * falloff;
+    const double glint = -tilted.dot(direction);
+    if (glint > kGlintCosine) highlight += static_cast<float>(wet * std::pow(glint, kGlintShininess)) * falloff;
   }
   cv::Vec3f out;
   for (int k = 0; k < 3; ++k) out[k] = 255.0f * (1.0f - std::exp(-1.6f * (albedo[k] * diffuse + highlight)));

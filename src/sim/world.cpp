@@ -174,6 +174,8 @@ double World::choose_reach(int frame, const SE3d& T_world_camera) const {
   const auto coverage = [&](double reach) {
     const auto scene = model_->build_scene(model_->time(frame), T_world_camera, reach);
     detail::RenderBuffers ids = detail::render_scene(*scene, small, T_world_camera, settings);
+    // The fraction is of the frame the circle leaves, as RenderedFrame::dynamic_fraction counts it.
+    if (options.image_circle > 0) detail::apply_image_circle(options.image_circle, small, ids);
     if (settings.environment == nullptr) {
       environment = ids.environment;
       settings.environment = &environment;

@@ -25,10 +25,12 @@ WorldOptions still_options(int width, int height) {
   return options;
 }
 
-// Frame `frame` of a small endoscope world, without and with the change `set` makes to its options.
+// Frame `frame` of a small endoscope world with its instruments at a fixed reach, without and with the
+// change `set` makes to its options.
 template <class Set>
 std::pair<RenderedFrame, RenderedFrame> endoscope_pair(int frame, Set set) {
-  const WorldOptions plain = testing::small_options(160, 120, 20);
+  WorldOptions plain = testing::small_options(160, 120, 20);
+  plain.dynamic_fraction = -1.0;
   WorldOptions changed = plain;
   set(changed);
   return {make_world("endoscope", plain).render(frame), make_world("endoscope", changed).render(frame)};
@@ -96,6 +98,11 @@ TEST_CASE("image circle: black, untrusted and depthless outside, the render unch
   }
   REQUIRE(outside > 1000);
   CHECK(inside_same == inside);
+
+  // The instruments' share is met on the frame the circle leaves.
+  WorldOptions controlled = testing::small_options(160, 120, 20);
+  controlled.image_circle = 0.7;
+  CHECK(make_world("endoscope", controlled).render(7).dynamic_fraction == Approx(0.3).margin(0.05));
 
   // With the whole real look (noise, blur, JPEG), the surround stays dark and no pixel there is trusted.
   const WorldOptions real = with_look(testing::small_options(160, 120, 20), "endoscope", Look::Real);
