@@ -39,6 +39,7 @@ TEST_CASE("effects switched off render byte-identical frames, and the clean look
     WorldOptions off = plain;
     off.gain_period = 3.0;      // read only with a gain amplitude
     off.focus_distance = 0.05;  // read only with a defocus radius
+    off.haze_colour = {10.0, 20.0, 30.0};  // read only with a haze density
     const RenderedFrame reference = make_world(name, plain).render(6);
     const RenderedFrame clean = make_world(name, with_look(plain, name, Look::Clean)).render(6);
     const RenderedFrame switched_off = make_world(name, off).render(6);
@@ -263,12 +264,7 @@ TEST_CASE("the real look renders every effect, deterministically with any thread
 }
 
 TEST_CASE("bad camera-effect options are InputErrors naming the value", "[sim]") {
-  const auto rejects = [](const char* name, auto set) {
-    WorldOptions options;
-    set(options);
-    INFO(name);
-    CHECK_THROWS_WITH(options.validate(), Catch::Contains(name));
-  };
+  using testing::rejects;
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = -0.1; });
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = kNaN; });
   rejects("gain_amplitude", [](WorldOptions& o) { o.gain_amplitude = 1.0; });
