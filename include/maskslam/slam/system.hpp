@@ -41,8 +41,8 @@
 #include "maskslam/error.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/camera.hpp"
-#include "maskslam/segment/mask_ops.hpp"
 #include "maskslam/place/vocabulary.hpp"
+#include "maskslam/segment/mask_ops.hpp"
 #include "maskslam/slam/elapsed.hpp"
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
@@ -287,8 +287,6 @@ class System {
     return options;
   }
 
-  // The segmenter's mask on every segment_every-th frame, and on the frames between the last one carried to
-  // them. With segment_every 1 the segmenter's mask is all there is, as it was before carrying existed.
   // The frame's mask: the segmenter's, or a carried one; past max_mask_age_s the fallback's or a grown one.
   cv::Mat mask_for(const SegmentationInput& input) {
     cv::Mat mask = newest_mask(input);
@@ -308,6 +306,8 @@ class System {
     return grown;
   }
 
+  // The segmenter's mask on every segment_every-th frame, and on the frames between the last one carried to
+  // them. With segment_every 1 the segmenter's mask is all there is, as it was before carrying existed.
   cv::Mat newest_mask(const SegmentationInput& input) {
     if (segmentation_) {
       typename detail::SegmentationWorker<S>::Mask newest = segmentation_->submit(input, frame_index_);
