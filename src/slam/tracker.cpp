@@ -20,6 +20,22 @@ constexpr int kGuidedDistance = 100;
 
 constexpr std::size_t kLocalNeighbours = 10;
 
+std::string two_view_failure(const TwoViewResult& two_view, std::size_t matches) {
+  // The counts let a user tell a still camera (most matches still), repeated texture (few inliers) and a
+  // short baseline (little parallax) apart.
+  char counts[160];
+  std::snprintf(counts, sizeof counts, " (%zu matches, %.0f %% of them still, %d homography and %d fundamental inliers",
+                matches, 100.0 * two_view.still_share, two_view.inliers_homography, two_view.inliers_fundamental);
+  std::string why = std::string("two-view reconstruction: ") + to_string(two_view.status) + counts;
+  if (two_view.status == TwoViewStatus::LowParallax) {
+    char parallax[48];
+    std::snprintf(parallax, sizeof parallax, ", %.2f of %.2f degrees", two_view.parallax_deg,
+                  TwoViewOptions{}.min_parallax_deg);
+    why += parallax;
+  }
+  return why + ")";
+}
+
 }  // namespace
 
 Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend)
@@ -252,22 +268,6 @@ std::vector<cv::DMatch> Tracker::match_initialisation_reference(const Frame& fra
   // reference position alone, a camera that keeps moving soon matches only repeated texture.
   for (const cv::DMatch& m : matches) init_expected_[std::size_t(m.queryIdx)] = frame.keypoints[std::size_t(m.trainIdx)].pt;
   return matches;
-}
-
-std::string Tracker::two_view_failure(const TwoViewResult& two_view, std::size_t matches) {
-  // The counts let a user tell a still camera (most matches still), repeated texture (few inliers) and a
-  // short baseline (little parallax) apart.
-  char counts[160];
-  std::snprintf(counts, sizeof counts, " (%zu matches, %.0f %% of them still, %d homography and %d fundamental inliers",
-                matches, 100.0 * two_view.still_share, two_view.inliers_homography, two_view.inliers_fundamental);
-  std::string why = std::string("two-view reconstruction: ") + to_string(two_view.status) + counts;
-  if (two_view.status == TwoViewStatus::LowParallax) {
-    char parallax[48];
-    std::snprintf(parallax, sizeof parallax, ", %.2f of %.2f degrees", two_view.parallax_deg,
-                  TwoViewOptions{}.min_parallax_deg);
-    why += parallax;
-  }
-  return why + ")";
 }
 
 std::string Tracker::build_initial_map(Frame& frame, const std::vector<cv::DMatch>& matches,

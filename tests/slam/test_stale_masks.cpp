@@ -1,10 +1,8 @@
 #include <catch2/catch.hpp>
-#include <cmath>
 #include <vector>
 
 #include "../support/small_worlds.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
-#include "maskslam/error.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
 #include "maskslam/segment/ground_truth.hpp"
 #include "maskslam/segment/with_fallback.hpp"
@@ -129,21 +127,4 @@ TEST_CASE("A carried mask older than max_mask_age_s is grown, or replaced by the
     }
     CHECK(fallback.fallback == stale_times);
   }
-}
-
-TEST_CASE("SystemConfig rejects a negative or non-finite max_mask_age_s and a stale_mask_grow out of range",
-          "[system][carrier]") {
-  const auto rejects = [](auto change, const char* name) {
-    SystemConfig config;
-    change(config);
-    CHECK_THROWS_WITH(config.validate(), Catch::Matchers::Contains(name));
-  };
-  rejects([](SystemConfig& c) { c.max_mask_age_s = -0.1; }, "max_mask_age_s");
-  rejects([](SystemConfig& c) { c.max_mask_age_s = std::nan(""); }, "max_mask_age_s");
-  rejects([](SystemConfig& c) { c.max_mask_age_s = INFINITY; }, "max_mask_age_s");
-  rejects([](SystemConfig& c) { c.stale_mask_grow = 65; }, "stale_mask_grow");
-  rejects([](SystemConfig& c) { c.stale_mask_grow = -1; }, "stale_mask_grow");
-  SystemConfig unbounded;
-  unbounded.max_mask_age_s = 0.0;
-  CHECK_NOTHROW(unbounded.validate());
 }

@@ -269,6 +269,13 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("tracker.init_match_ratio must be in (0, 1], got 1.5"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.relocalisation_match_ratio = std::nanf(""); }),
              Contains("tracker.relocalisation_match_ratio"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = -0.1; }), Contains("max_mask_age_s"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = std::nan(""); }), Contains("max_mask_age_s"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = std::numeric_limits<double>::infinity(); }),
+             Contains("max_mask_age_s"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.stale_mask_grow = 65; }), Contains("stale_mask_grow"));
+  CHECK_THAT(message_for([](SystemConfig& c) { c.stale_mask_grow = -1; }), Contains("stale_mask_grow"));
+  CHECK(message_for([](SystemConfig& c) { c.max_mask_age_s = 0.0; }) == "no error");
   CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
   CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));

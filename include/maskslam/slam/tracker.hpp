@@ -88,7 +88,6 @@ class Tracker {
   TrackResult restart_initialisation(const Frame& frame, std::string why);
   /// Window matches of the reference's low-level keypoints in `frame`; moves the windows when there are enough.
   std::vector<cv::DMatch> match_initialisation_reference(const Frame& frame);
-  static std::string two_view_failure(const TwoViewResult& two_view, std::size_t matches);
   /// The two-view map, bundle-adjusted and scaled, and tracking started from it (map locked); the reason when
   /// it keeps too few points, else empty.
   std::string build_initial_map(Frame& frame, const std::vector<cv::DMatch>& matches, const TwoViewResult& two_view);
