@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "maskslam/backend/ceres_backend.hpp"
-#include "maskslam/backend/synthetic_bundle.hpp"
+#include "maskslam/testing/synthetic_bundle.hpp"
 
 namespace {
 

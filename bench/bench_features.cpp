@@ -5,7 +5,7 @@
 
 #include "maskslam/features/matcher.hpp"
 #include "maskslam/features/orb_extractor.hpp"
-#include "maskslam/features/synthetic_texture.hpp"
+#include "maskslam/testing/synthetic_texture.hpp"
 #include "maskslam/reject/epipolar_rejector.hpp"
 #include "maskslam/reject/mask_rejector.hpp"
 

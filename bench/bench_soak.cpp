@@ -64,7 +64,7 @@ void BM_Soak(benchmark::State& state) {
   std::vector<Block> blocks;
   double ate_rmse = 0.0;
   for (auto _ : state) {
-    maskslam::SystemConfig config = maskslam::endoscope_config();
+    maskslam::SystemOptions config = maskslam::endoscope_options();
     config.fps = options.fps;
     // The soak is about the run itself; a final global BA over thousands of keyframes would only add its end.
     config.global_ba_at_finish = false;

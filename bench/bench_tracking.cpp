@@ -29,7 +29,7 @@
 
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
-#include "maskslam/backend/synthetic_bundle.hpp"
+#include "maskslam/testing/synthetic_bundle.hpp"
 #include "maskslam/features/matcher.hpp"
 #include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/geometry/pnp.hpp"
@@ -64,8 +64,8 @@ maskslam::World make_benchmark_world(const std::string& kind, int frames) {
 
 // The configuration driving-slam and endoscope-slam use (2000 and 1000 ORB features, 8 levels, scale 1.2), on
 // one core.
-maskslam::SystemConfig one_core_config(const maskslam::World& world) {
-  maskslam::SystemConfig config = world.name() == "driving" ? maskslam::driving_config() : maskslam::endoscope_config();
+maskslam::SystemOptions one_core_config(const maskslam::World& world) {
+  maskslam::SystemOptions config = world.name() == "driving" ? maskslam::driving_options() : maskslam::endoscope_options();
   config.deterministic = true;
   config.fps = world.options().fps;
   return config;
@@ -148,7 +148,7 @@ struct ProjectionSearch {
 
 ProjectionSearch project_map(const StageScene& scene) {
   const maskslam::Map& map = scene.slam->map();
-  const float radius_factor = scene.slam->config().tracker.local_map_radius;
+  const float radius_factor = scene.slam->options().tracker.local_map_radius;
   ProjectionSearch search;
   for (const auto& [id, point] : map.points()) {
     const auto projected = maskslam::detail::project_for_search(map, point, scene.predicted_T_camera_world,
@@ -203,7 +203,7 @@ void BM_MatchInWindow(benchmark::State& state, const std::string& kind) {
   maskslam::MatcherOptions options;
   options.max_distance = maskslam::detail::kStrictDistance;
   options.ratio = 0.9f;
-  const float radius = scene.slam->config().tracker.init_search_radius;
+  const float radius = scene.slam->options().tracker.init_search_radius;
   std::size_t matches = 0;
   for (auto _ : state) {
     const maskslam::KeypointGrid grid(scene.current_features.keypoints, scene.current_rendered.image.size());
@@ -308,7 +308,7 @@ void BM_LocalBundleAdjustment(benchmark::State& state, const std::string& kind) 
   const maskslam::Map& map = scene.slam->map();
   const maskslam::KeyFrameId newest = map.keyframes().rbegin()->first;
   std::vector<maskslam::KeyFrameId> window{newest};
-  const int window_size = scene.slam->config().mapper.local_window;
+  const int window_size = scene.slam->options().mapper.local_window;
   for (maskslam::KeyFrameId id : map.best_covisible(newest, std::size_t(std::max(0, window_size - 1)))) {
     window.push_back(id);
   }

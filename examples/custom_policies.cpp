@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
     options.height = 240;
     options.frames = frames;
     const maskslam::World world = maskslam::make_world("endoscope", options);
-    maskslam::SystemConfig config = maskslam::endoscope_config();
+    maskslam::SystemOptions config = maskslam::endoscope_options();
     config.deterministic = true;
     MySlam slam(world.camera(), config, GrownMaskSegmenter{.margin = 3}, OverlayBandRejector{.band_rows = 16});
     maskslam::SyntheticSequence sequence(world);

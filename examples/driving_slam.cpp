@@ -24,7 +24,7 @@ int main(int argc, char** argv) try {
   const maskslam::CameraSettings settings = maskslam::read_settings(folder + "/camera.yaml");
   // The preset's 2000 ORB features (1000 elsewhere), as ORB-SLAM2's KITTI settings: with the traffic masked,
   // 1000 lost the rendered street in its first turn. An ORBextractor.nFeatures key in the file replaces them.
-  const maskslam::SystemConfig config = maskslam::apply_settings(settings, maskslam::DrivingPreset::config());
+  const maskslam::SystemOptions config = maskslam::apply_settings(settings, maskslam::DrivingPreset::options());
   DrivingSystem slam(settings.camera, config);
   std::size_t frames = 0, tracked = 0;
   for (; auto frame = sequence.next(); ++frames) tracked += slam.track(*frame).state == maskslam::TrackingState::Ok;

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
     const double min_share = argc > 2 ? maskslam::parse_number("MIN_SHARE", argv[2]) : 0.9;
     // The file's keys (fps, ORBextractor.*, Tracker.*) laid over the preset, as the programs do.
     const maskslam::CameraSettings settings = maskslam::read_settings((folder / "camera.yaml").string());
-    maskslam::SystemConfig config = maskslam::apply_settings(settings, maskslam::EndoscopePreset::config());
+    maskslam::SystemOptions config = maskslam::apply_settings(settings, maskslam::EndoscopePreset::options());
     config.deterministic = true;  // mapping on this thread too: every run gives the same numbers
     // System<EndoscopeSegmenter, ChainedRejector<MaskRejector, EpipolarRejector>, CeresBackend>.
     maskslam::PresetSlam<maskslam::EndoscopePreset> slam(settings.camera, config);

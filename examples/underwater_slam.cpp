@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     options.dehazer.omega = 0.5;  // the share of haze removed (the default): far rock should still look far
 
     const maskslam::CameraSettings settings = maskslam::read_settings(folder + "/camera.yaml");
-    maskslam::SystemConfig config = maskslam::apply_settings(settings, maskslam::UnderwaterPreset::config());
+    maskslam::SystemOptions config = maskslam::apply_settings(settings, maskslam::UnderwaterPreset::options());
     config.deterministic = true;  // one thread: the tracked share does not depend on the machine's load
     maskslam::UnderwaterSlam slam(settings.camera, config, maskslam::UnderwaterSegmenter(options));
     int frames = 0, tracked = 0;

@@ -20,16 +20,25 @@ std::filesystem::path built_in_model_directory() {
 
 }  // namespace
 
-std::filesystem::path model_directory() {
-  const char* override_directory = std::getenv("MASKSLAM_MODEL_DIR");
-  if (override_directory != nullptr && *override_directory != '\0') return override_directory;
-  const std::filesystem::path built_in = built_in_model_directory();
-#ifdef MASKSLAM_INSTALLED_MODEL_DIR
+std::filesystem::path resolve_model_directory(std::string_view override_directory,
+                                              const std::filesystem::path& built_in,
+                                              const std::filesystem::path& installed) {
+  if (!override_directory.empty()) return std::filesystem::path(override_directory);
   // The source tree first, so that a developer's build reads the models it is changing.
   std::error_code error;
-  if (!std::filesystem::is_directory(built_in, error)) return std::filesystem::path(MASKSLAM_INSTALLED_MODEL_DIR);
+  if (installed.empty() || std::filesystem::is_directory(built_in, error)) return built_in;
+  return installed;
+}
+
+std::filesystem::path model_directory() {
+  const char* override_directory = std::getenv("MASKSLAM_MODEL_DIR");
+#ifdef MASKSLAM_INSTALLED_MODEL_DIR
+  const std::filesystem::path installed(MASKSLAM_INSTALLED_MODEL_DIR);
+#else
+  const std::filesystem::path installed;
 #endif
-  return built_in;
+  return resolve_model_directory(override_directory == nullptr ? "" : override_directory,
+                                 built_in_model_directory(), installed);
 }
 
 std::string default_model_path(const std::string& file_name) {
@@ -38,7 +47,7 @@ std::string default_model_path(const std::string& file_name) {
   if (!std::filesystem::is_regular_file(path, error)) {
     throw InputError("default model file not found; set MASKSLAM_MODEL_DIR to the folder holding " + file_name +
                          ", or give the file explicitly (--model FILE, Options::model_path, "
-                         "SystemConfig::vocabulary_path)",
+                         "SystemOptions::vocabulary_path)",
                      path.string());
   }
   return path.string();

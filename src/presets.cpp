@@ -19,7 +19,7 @@ namespace {
 
 template <class P>
 constexpr PresetChoice choice_of() {
-  return {P::name, P::segmenter, P::rejector, P::backend, &P::config};
+  return {P::name, P::segmenter, P::rejector, P::backend, &P::options};
 }
 
 constexpr std::array kPresets{choice_of<EndoscopePreset>(), choice_of<DrivingPreset>(), choice_of<UnderwaterPreset>(),

@@ -6,7 +6,7 @@
 #include <span>
 #include <string_view>
 
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 namespace maskslam {
 
@@ -16,7 +16,7 @@ struct PresetChoice {
   std::string_view segmenter;
   std::string_view rejector;
   std::string_view backend;
-  SystemConfig (*config)();
+  SystemOptions (*options)();
 };
 
 /// Every shipped preset: endoscope, driving, underwater, generic.

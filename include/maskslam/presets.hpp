@@ -1,7 +1,7 @@
 #pragma once
 
 /// The shipped domains: each preset names its policies (as types for System<...> and as the names the
-/// programs take, app/policy_registry.hpp) and its SystemConfig. Programs, examples, the worlds'
+/// programs take, app/policy_registry.hpp) and its SystemOptions. Programs, examples, the worlds'
 /// camera.yaml writer and docs/slam.md take a domain's choices from here and nowhere else. Each System of a
 /// preset is explicitly instantiated once in src/presets.cpp, so a program that uses one compiles none of
 /// System's members itself.
@@ -26,7 +26,7 @@
 
 namespace maskslam {
 
-/// A preset's policy types; each preset below adds the registry names of its policies and its config().
+/// A preset's policy types; each preset below adds the registry names of its policies and its options().
 template <class S, class R, class B>
 struct PresetPolicies {
   using Segmenter = S;
@@ -40,27 +40,27 @@ struct EndoscopePreset
     : PresetPolicies<EndoscopeSegmenter, ChainedRejector<MaskRejector, EpipolarRejector>, CeresBackend> {
   static constexpr std::string_view name = "endoscope", segmenter = "endoscope", rejector = "mask+epipolar",
                                     backend = "ceres";
-  static SystemConfig config() { return endoscope_config(); }
+  static SystemOptions options() { return endoscope_options(); }
 };
 
 /// Driving seed: moving cars and pedestrians found by motion, the weight-free path; ICNet is
 /// `--segmenter icnet` (the shipped network is weaker than the motion rule on the worlds, docs/segmenters.md).
 struct DrivingPreset : PresetPolicies<MotionSegmenter, MaskRejector, CeresBackend> {
   static constexpr std::string_view name = "driving", segmenter = "motion", rejector = "mask", backend = "ceres";
-  static SystemConfig config() { return driving_config(); }
+  static SystemOptions options() { return driving_options(); }
 };
 
 /// Underwater seed: water, particles and fish rejected, textured structure kept.
 struct UnderwaterPreset : PresetPolicies<UnderwaterSegmenter, MaskRejector, CeresBackend> {
   static constexpr std::string_view name = "underwater", segmenter = "underwater", rejector = "mask",
                                     backend = "ceres";
-  static SystemConfig config() { return SystemConfig{}; }
+  static SystemOptions options() { return SystemOptions{}; }
 };
 
 /// Footage from any other domain: plain ORB-SLAM-style monocular SLAM, the baseline of every comparison.
 struct GenericPreset : PresetPolicies<NoSegmenter, NoRejector, CeresBackend> {
   static constexpr std::string_view name = "generic", segmenter = "none", rejector = "none", backend = "ceres";
-  static SystemConfig config() { return SystemConfig{}; }
+  static SystemOptions options() { return SystemOptions{}; }
 };
 
 /// A preset's System type.

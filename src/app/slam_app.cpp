@@ -380,7 +380,7 @@ TrajectoryError trajectory_error(const Trajectory& ground_truth, const Trajector
 }
 
 // What the user should know about how the run went, after the warnings given before it.
-void add_run_warnings(std::vector<std::string>& warnings, const SystemConfig& config, const RunRecord& record,
+void add_run_warnings(std::vector<std::string>& warnings, const SystemOptions& config, const RunRecord& record,
                       const RunMaps& run, const TrackingSummary& tracking, const TrajectoryError& error,
                       const MotionJumps& jumps) {
   if (error.coverage && *error.coverage < kMinAteCoveragePercent) warnings.push_back("the " + error.summary);
@@ -431,7 +431,7 @@ Json optional_number(const auto& value) { return value ? Json(*value) : Json(nul
 
 // report.json: the run's choices, what it tracked and mapped, its loops, timings and trajectory error.
 template <class B>
-Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const SystemOptions& config,
                  const RuntimeSlam<B>& slam, const RunRecord& record, const RunMaps& run,
                  const TrackingSummary& tracking, const TrajectoryError& error, const MotionJumps& jumps,
                  const std::vector<LoopClosure>& loops, const std::vector<std::string>& warnings) {
@@ -546,7 +546,7 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
 
 // Writes every output; returns whether the run failed (too little tracked).
 template <class B>
-bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemConfig& config,
+bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const SystemOptions& config,
                    const RuntimeSlam<B>& slam, const RunRecord& record, std::vector<std::string> warnings,
                    std::size_t printed_warnings, app::RunOutputs& outputs, bool final) {
   const RunMaps run = collect_maps(slam);
@@ -607,7 +607,7 @@ template <class B>
 int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequence, const CameraSettings& settings,
         std::optional<SequenceFrame> first, RunRecord record, app::RunOutputs& outputs, AnySegmenter segmenter,
         AnyRejector rejector) {
-  SystemConfig config = apply_settings(settings, find_preset(a.preset).config());
+  SystemOptions config = apply_settings(settings, find_preset(a.preset).options());
   config.deterministic = a.deterministic;
   config.loop.enabled = config.loop.enabled && a.loop_closing;
   config.vocabulary_path = a.vocabulary;

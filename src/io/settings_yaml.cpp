@@ -150,7 +150,7 @@ CameraSettings parse(const SettingsReader& reader) {
   orb.mask_fill = read_flag(reader, "ORBextractor.maskFill");
   read_between(reader, "ORBextractor.maskFillMargin", orb.mask_fill_margin, 0, kOrbEdge);
 
-  // The ranges SystemConfig::validate() enforces, checked here so that the error names the key and the file.
+  // The ranges SystemOptions::validate() enforces, checked here so that the error names the key and the file.
   TrackerSettings& tracker = settings.tracker;
   read_checked(reader, "Tracker.initSearchRadius", tracker.init_search_radius, positive, "positive");
   read_checked(reader, "Tracker.initMinMatches", tracker.init_min_matches, at_least(8), "at least 8");
@@ -238,7 +238,7 @@ std::string settings_to_string(const CameraSettings& settings) {
   return out.str();
 }
 
-SystemConfig apply_settings(const CameraSettings& settings, SystemConfig config) {
+SystemOptions apply_settings(const CameraSettings& settings, SystemOptions config) {
   config.fps = settings.fps;
   const OrbSettings& orb = settings.orb;
   OrbExtractorOptions& extractor = config.extractor;

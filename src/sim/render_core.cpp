@@ -306,7 +306,7 @@ class TileBins {
 class Tracer {
  public:
   Tracer(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
-         const RenderSettings& settings)
+         const RenderOptions& settings)
       : scene_(scene),
         camera_(camera),
         R_world_camera_(T_world_camera.rotation()),
@@ -362,7 +362,7 @@ class Tracer {
   const PinholeCamera& camera_;
   Eigen::Matrix3d R_world_camera_;
   Eigen::Vector3d origin_;
-  const RenderSettings& settings_;
+  const RenderOptions& settings_;
   TileBins bins_;
   double inv_half_diagonal_sq_;
 };
@@ -382,7 +382,7 @@ bool needs_supersampling(const RenderBuffers& primary, int x, int y) {
 }  // namespace
 
 RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
-                           const RenderSettings& settings) {
+                           const RenderOptions& settings) {
   const Tracer tracer(scene, camera, T_world_camera, settings);
   CV_Assert(settings.environment == nullptr || (!settings.antialias && !settings.shade &&
                                                 settings.environment->size() == cv::Size(camera.width, camera.height)));

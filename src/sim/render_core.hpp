@@ -156,7 +156,7 @@ using UntrustedPredicate = bool (*)(int instance);
 
 bool moving_instance(int instance);
 
-struct RenderSettings {
+struct RenderOptions {
   bool antialias = true;
   bool vignetting = true;
   // Half the diagonal, in pixels, at which vignetting reaches its 30 %; 0: the camera's image's. A canvas
@@ -170,7 +170,7 @@ struct RenderSettings {
 };
 
 RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera, const SE3d& T_world_camera,
-                           const RenderSettings& settings);
+                           const RenderOptions& settings);
 
 // Uniform Catmull-Rom spline through control points, reparametrised by arc length.
 class SplinePath {

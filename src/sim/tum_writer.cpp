@@ -104,8 +104,8 @@ void write_tum_sequence(const World& world, const std::string& directory,
   settings.rgb = true;
   // The feature budget of the world's preset, if it has one of its own, for the datasets' users who read it here.
   for (const PresetChoice& preset : preset_choices()) {
-    const int n_features = preset.config().extractor.n_features;
-    if (preset.name == world.name() && n_features != SystemConfig{}.extractor.n_features) {
+    const int n_features = preset.options().extractor.n_features;
+    if (preset.name == world.name() && n_features != SystemOptions{}.extractor.n_features) {
       settings.orb.n_features = n_features;
     }
   }

@@ -37,7 +37,7 @@ double fraction_of(const cv::Mat& instances, detail::UntrustedPredicate predicat
 }
 
 detail::RenderBuffers render_at(const detail::SceneModel& model, const PinholeCamera& camera, double t,
-                                const SE3d& T_world_camera, double reach, const detail::RenderSettings& settings) {
+                                const SE3d& T_world_camera, double reach, const detail::RenderOptions& settings) {
   const auto scene = model.build_scene(t, T_world_camera, reach);
   return detail::render_scene(*scene, camera, T_world_camera, settings);
 }
@@ -47,7 +47,7 @@ detail::RenderBuffers render_at(const detail::SceneModel& model, const PinholeCa
 // are trusted at t but show an untrusted instance at another instant take that instance, so the mask covers
 // the whole smear.
 void blur_over_exposure(const detail::SceneModel& model, const PinholeCamera& camera, double t, double reach,
-                        const detail::RenderSettings& settings, detail::RenderBuffers& buffers) {
+                        const detail::RenderOptions& settings, detail::RenderBuffers& buffers) {
   const WorldOptions& options = model.options();
   cv::Mat sum;
   buffers.image.convertTo(sum, CV_64FC3);
@@ -166,7 +166,7 @@ double World::choose_reach(int frame, const SE3d& T_world_camera) const {
   small.fy *= sy;
   small.cx = (small.cx + 0.5) * sx - 0.5;
   small.cy = (small.cy + 0.5) * sy - 0.5;
-  detail::RenderSettings settings;
+  detail::RenderOptions settings;
   settings.antialias = false;
   settings.shade = false;
   // The first pass traces the environment; the others reuse its distances.
@@ -200,7 +200,7 @@ RenderedFrame World::render(int frame) const {
   out.timestamp = timestamp(frame);
   const WorldOptions& options = model_->options();
   const double reach = options.moving_objects ? choose_reach(frame, out.T_world_camera) : 0.0;
-  detail::RenderSettings settings;
+  detail::RenderOptions settings;
   settings.antialias = options.antialias;
   settings.vignetting = options.vignetting;
   settings.untrusted = model_->untrusted();

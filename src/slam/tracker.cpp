@@ -38,8 +38,8 @@ std::string two_view_failure(const TwoViewResult& two_view, std::size_t matches)
 
 }  // namespace
 
-Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend)
-    : map_(map), camera_(camera), config_(config), backend_(backend) {
+Tracker::Tracker(Map& map, const PinholeCamera& camera, const SystemOptions& config, BackendRef backend)
+    : map_(map), camera_(camera), options_(config), backend_(backend) {
   if (map_.vocabulary() == nullptr) throw InputError("Tracker: the map has no vocabulary to relocalise with");
 }
 
@@ -116,8 +116,8 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
     if (!tracked) result.reason = "relocalisation found no keyframe that explains the frame";
   }
   if (tracked) {
-    const float radius = relocalized ? config_.tracker.relocalised_local_map_radius : config_.tracker.local_map_radius;
-    const int needed = relocalized ? config_.tracker.min_relocalised_inliers : config_.tracker.min_local_map_inliers;
+    const float radius = relocalized ? options_.tracker.relocalised_local_map_radius : options_.tracker.local_map_radius;
+    const int needed = relocalized ? options_.tracker.min_relocalised_inliers : options_.tracker.min_local_map_inliers;
     tracked = track_local_map(frame, radius, needed, result);
     if (!tracked) result.reason = "too few inliers against the local map";
   }
@@ -130,9 +130,9 @@ TrackResult Tracker::track(Frame& frame, bool mapper_idle, const KeyframeInserte
     ++frames_lost_;
     if (!lost_since_) lost_since_ = frame.timestamp;
     const double lost_for = frame.timestamp - *lost_since_;
-    const double give_up = config_.tracker.new_map_after_lost_seconds;
+    const double give_up = options_.tracker.new_map_after_lost_seconds;
     if (loaded_map_) return result;
-    if (map_.keyframe_count() <= std::size_t(config_.tracker.reset_when_lost_below_keyframes)) {
+    if (map_.keyframe_count() <= std::size_t(options_.tracker.reset_when_lost_below_keyframes)) {
       // Reset under the map lock: a loop correction on the mapper's thread reads last_frame_ and velocity_.
       map_.clear();
       reset();
@@ -192,7 +192,7 @@ void Tracker::keyframe_inserted(KeyFrameId id) {
 }
 
 TrackResult Tracker::initialize(Frame& frame) {
-  const TrackerOptions& options = config_.tracker;
+  const TrackerOptions& options = options_.tracker;
   TrackResult result;
   if (frame.size() < std::size_t(options.init_min_keypoints)) {
     init_reference_.reset();
@@ -239,7 +239,7 @@ TrackResult Tracker::initialize(Frame& frame) {
 }
 
 TrackResult Tracker::restart_initialisation(const Frame& frame, std::string why) {
-  if (frame.size() >= std::size_t(config_.tracker.init_min_keypoints)) {
+  if (frame.size() >= std::size_t(options_.tracker.init_min_keypoints)) {
     init_reference_ = frame;
     init_expected_.clear();
     for (const cv::KeyPoint& kp : frame.keypoints) init_expected_.push_back(kp.pt);
@@ -252,7 +252,7 @@ TrackResult Tracker::restart_initialisation(const Frame& frame, std::string why)
 }
 
 std::vector<cv::DMatch> Tracker::match_initialisation_reference(const Frame& frame) {
-  const TrackerOptions& options = config_.tracker;
+  const TrackerOptions& options = options_.tracker;
   const Frame& reference = *init_reference_;
   MatcherOptions match_options;
   match_options.max_distance = detail::kStrictDistance;
@@ -272,7 +272,7 @@ std::vector<cv::DMatch> Tracker::match_initialisation_reference(const Frame& fra
 
 std::string Tracker::build_initial_map(Frame& frame, const std::vector<cv::DMatch>& matches,
                                        const TwoViewResult& two_view) {
-  const TrackerOptions& options = config_.tracker;
+  const TrackerOptions& options = options_.tracker;
   Frame& reference = *init_reference_;
   reference.T_camera_world = SE3d();
   frame.T_camera_world = two_view.T_camera2_camera1;
@@ -377,14 +377,14 @@ bool Tracker::track_with_motion_model(Frame& frame) {
     ProjectedPoint p;
     p.pixel = cv::Point2f(float(uv.x()), float(uv.y()));
     p.octave = last.keypoints[i].octave;
-    p.radius = config_.tracker.motion_model_radius * float(scale(p.octave));
+    p.radius = options_.tracker.motion_model_radius * float(scale(p.octave));
     p.angle = last.keypoints[i].angle;
     projected.push_back(p);
     points.push_back(point);
   }
   MatcherOptions options;
   options.max_distance = kGuidedDistance;
-  options.ratio = config_.tracker.motion_model_match_ratio;
+  options.ratio = options_.tracker.motion_model_match_ratio;
   const cv::Mat descriptors = detail::stack_descriptors(map_, points);
   std::vector<cv::DMatch> matches = match_by_projection(projected, descriptors, frame.features(), frame.grid, options);
   if (matches.size() < 20) {
@@ -396,7 +396,7 @@ bool Tracker::track_with_motion_model(Frame& frame) {
   for (const cv::DMatch& m : matches) frame.map_points[std::size_t(m.trainIdx)] = points[std::size_t(m.queryIdx)];
   const int inliers = optimize_pose(frame);
   discard_outliers(frame);
-  return inliers >= config_.tracker.min_pose_inliers;
+  return inliers >= options_.tracker.min_pose_inliers;
 }
 
 bool Tracker::track_reference_keyframe(Frame& frame) {
@@ -414,7 +414,7 @@ bool Tracker::track_reference_keyframe(Frame& frame) {
   }
   MatcherOptions options;
   options.max_distance = detail::kStrictDistance;
-  options.ratio = config_.tracker.reference_match_ratio;
+  options.ratio = options_.tracker.reference_match_ratio;
   const std::vector<cv::DMatch> matches =
       match_brute_force(FeatureView(keypoints, descriptors), frame.features(), options);
   if (matches.size() < 15) return false;
@@ -423,7 +423,7 @@ bool Tracker::track_reference_keyframe(Frame& frame) {
   frame.T_camera_world = last_frame_->T_camera_world;
   const int inliers = optimize_pose(frame);
   discard_outliers(frame);
-  return inliers >= config_.tracker.min_pose_inliers;
+  return inliers >= options_.tracker.min_pose_inliers;
 }
 
 bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers, TrackResult& result) {
@@ -487,7 +487,7 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
   if (!projected.empty()) {
     MatcherOptions options;
     options.max_distance = kGuidedDistance;
-    options.ratio = config_.tracker.local_map_match_ratio;
+    options.ratio = options_.tracker.local_map_match_ratio;
     options.check_orientation = false;
     const std::vector<cv::DMatch> matches =
         match_by_projection(projected, detail::stack_descriptors(map_, points), frame.features(), frame.grid, options);
@@ -512,7 +512,7 @@ bool Tracker::relocalize(Frame& frame) {
   };
   MatcherOptions options;
   options.max_distance = detail::kStrictDistance;
-  options.ratio = config_.tracker.relocalisation_match_ratio;
+  options.ratio = options_.tracker.relocalisation_match_ratio;
   const auto matches_with_points = [&](const KeyFrame& keyframe, const FeatureView& view) {
     Candidate candidate{0, keyframe.id,
                         match_brute_force(FeatureView(keyframe.keypoints, keyframe.descriptors), view, options)};
@@ -559,16 +559,16 @@ bool Tracker::relocalize(Frame& frame) {
     frame.T_camera_world = pnp.T_camera_world;
     const int inliers = optimize_pose(frame);
     discard_outliers(frame);
-    if (inliers >= config_.tracker.min_pose_inliers) return true;
+    if (inliers >= options_.tracker.min_pose_inliers) return true;
   }
   std::fill(frame.map_points.begin(), frame.map_points.end(), kNoMapPoint);
   return false;
 }
 
 Tracker::KeyframeNeed Tracker::need_keyframe(const Frame& frame, bool mapper_idle) const {
-  const TrackerOptions& options = config_.tracker;
+  const TrackerOptions& options = options_.tracker;
   const int max_frames = options.max_frames_between_keyframes > 0 ? options.max_frames_between_keyframes
-                                                                  : std::max(1, int(std::lround(config_.fps)));
+                                                                  : std::max(1, int(std::lround(options_.fps)));
   if (frame.index < last_relocalization_frame_ + std::uint64_t(max_frames) &&
       map_.keyframe_count() > std::size_t(max_frames)) {
     return KeyframeNeed::None;

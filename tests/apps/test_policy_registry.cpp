@@ -24,8 +24,8 @@ void check_preset_names_its_types() {
   CHECK(choice.segmenter == P::segmenter);
   CHECK(choice.rejector == P::rejector);
   CHECK(choice.backend == P::backend);
-  CHECK(choice.config().extractor.n_features == P::config().extractor.n_features);
-  CHECK(choice.config().mapper.max_parallax_cosine == P::config().mapper.max_parallax_cosine);
+  CHECK(choice.options().extractor.n_features == P::options().extractor.n_features);
+  CHECK(choice.options().mapper.max_parallax_cosine == P::options().mapper.max_parallax_cosine);
 }
 
 template <class Slam>
@@ -124,7 +124,7 @@ TEST_CASE("Each preset's names make exactly the policy types it declares", "[app
 TEST_CASE("A System of registry policies tracks exactly as the System of the same policies as types",
           "[app][registry]") {
   const World world = make_world("endoscope", test_support::small_world(60, true));
-  SystemConfig config = EndoscopePreset::config();
+  SystemOptions config = EndoscopePreset::options();
   config.deterministic = true;
   config.fps = world.options().fps;
   config.extractor.n_features = 600;

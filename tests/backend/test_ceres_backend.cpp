@@ -9,7 +9,7 @@
 #include "../support/process_threads.hpp"
 #include "maskslam/backend/ceres_backend.hpp"
 #include "maskslam/backend/no_backend.hpp"
-#include "maskslam/backend/synthetic_bundle.hpp"
+#include "maskslam/testing/synthetic_bundle.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/geometry/umeyama.hpp"
 

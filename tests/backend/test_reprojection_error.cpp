@@ -7,7 +7,7 @@
 #include <random>
 
 #include "maskslam/backend/reprojection_error.hpp"
-#include "maskslam/backend/synthetic_bundle.hpp"
+#include "maskslam/testing/synthetic_bundle.hpp"
 
 using maskslam::ReprojectionError;
 

@@ -10,7 +10,7 @@ int main() {
   options.height = 240;
   options.frames = 20;
   const maskslam::World world = maskslam::make_world("endoscope", options);
-  maskslam::SystemConfig config;
+  maskslam::SystemOptions config;
   config.deterministic = true;
   maskslam::GroundTruthMaskSlam slam(world.camera(), config);
   maskslam::SyntheticSequence sequence(world);

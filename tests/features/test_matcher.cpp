@@ -9,7 +9,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/features/matcher.hpp"
 #include "maskslam/features/orb_extractor.hpp"
-#include "maskslam/features/synthetic_texture.hpp"
+#include "maskslam/testing/synthetic_texture.hpp"
 
 using maskslam::FeatureView;
 using maskslam::InputError;

@@ -9,7 +9,7 @@
 #include "maskslam/error.hpp"
 #include "maskslam/eval/feature_difference.hpp"
 #include "maskslam/features/orb_extractor.hpp"
-#include "maskslam/features/synthetic_texture.hpp"
+#include "maskslam/testing/synthetic_texture.hpp"
 
 using maskslam::InputError;
 using maskslam::OrbExtractor;

@@ -219,10 +219,10 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK_FALSE(s.tracker.init_min_matches);
   CHECK_FALSE(s.tracker.motion_model_radius);
 
-  SystemConfig preset;
+  SystemOptions preset;
   preset.extractor.n_features = 2000;
   preset.tracker.init_min_matches = 77;
-  const SystemConfig config = apply_settings(s, preset);
+  const SystemOptions config = apply_settings(s, preset);
   CHECK(config.fps == 15.0);
   CHECK(config.extractor.n_features == 1500);
   CHECK(config.tracker.init_search_radius == 30.0f);

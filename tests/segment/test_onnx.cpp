@@ -336,6 +336,20 @@ TEST_CASE("Network presets match the seeds' networks and find default models", "
   fs::remove_all(directory);
 }
 
+TEST_CASE("Default models come from the environment, the source tree while it exists, else the install prefix",
+          "[segment][onnx]") {
+  const fs::path source_models = fresh_directory("source_models");
+  const fs::path installed = fs::temp_directory_path() / "maskslam_test_onnx_installed";
+  CHECK(resolve_model_directory("/elsewhere", source_models, installed) == "/elsewhere");
+  CHECK(resolve_model_directory("", source_models, installed) == source_models);
+  CHECK(resolve_model_directory("", source_models, {}) == source_models);
+  // An installed library whose source tree is gone reads the installed models.
+  fs::remove_all(source_models);
+  CHECK(resolve_model_directory("", source_models, installed) == installed);
+  // Built without an install location, the error names the source tree's path.
+  CHECK(resolve_model_directory("", source_models, {}) == source_models);
+}
+
 TEST_CASE("Network presets follow the manifest that ships beside a model", "[segment][onnx]") {
   const fs::path directory = fresh_directory("manifest");
   const fs::path network = directory / "road.onnx";

@@ -19,8 +19,8 @@ namespace {
 
 using SlowMasks = DelayedSegmenter<GroundTruthMasks>;
 
-SystemConfig asynchronous(const World& world) {
-  SystemConfig config = test_support::deterministic_config(world);
+SystemOptions asynchronous(const World& world) {
+  SystemOptions config = test_support::deterministic_config(world);
   config.deterministic = false;
   config.asynchronous_segmentation = true;
   return config;

@@ -99,19 +99,19 @@ class Circuit {
   // The last second of the first lap: the start comes back into view.
   double start_in_view() const { return world_.timestamp(lap_ - 30); }
 
-  LoopRun drive(bool loop_closing, bool deterministic, const SystemConfig& preset = {}) const {
+  LoopRun drive(bool loop_closing, bool deterministic, const SystemOptions& preset = {}) const {
     return run(loop_closing, deterministic, preset, kLap + kSecondLap, [&](int k) { return shots_[std::size_t(k)]; });
   }
 
   // The first lap driven `laps` times over, deterministically.
-  LoopRun drive_laps(int laps, const SystemConfig& preset) const {
+  LoopRun drive_laps(int laps, const SystemOptions& preset) const {
     return run(true, true, preset, laps * lap_, [&](int k) { return shots_[std::size_t(k % lap_)]; });
   }
 
  private:
   template <typename ShotOf>
-  LoopRun run(bool loop_closing, bool deterministic, const SystemConfig& preset, int frames, ShotOf shot_of) const {
-    SystemConfig config = deterministic_config(world_, 1000, preset);
+  LoopRun run(bool loop_closing, bool deterministic, const SystemOptions& preset, int frames, ShotOf shot_of) const {
+    SystemOptions config = deterministic_config(world_, 1000, preset);
     config.loop.enabled = loop_closing;
     config.deterministic = deterministic;
     System<GroundTruthMasks, MaskRejector, MapFreeDuringSolveBackend> slam(world_.camera(), config);
@@ -278,12 +278,12 @@ TEST_CASE("Loop closing takes out the drift that the same run without it keeps",
   CHECK(ate_rmse(closed) < 0.75 * ate_rmse(open));
 }
 
-TEST_CASE("Loop closing with endoscope_config() tracks the whole circuit and closes it", "[system][loop][accuracy]") {
+TEST_CASE("Loop closing with endoscope_options() tracks the whole circuit and closes it", "[system][loop][accuracy]") {
   // The endoscope preset triangulates at lower parallax; where the circuit's stretch after frame 190 tracks
   // few points, only the keyframe for a frame under TrackerOptions::scarce_keyframe_tracked keeps it tracked.
   const Circuit& lap = circuit();
-  const LoopRun preset = lap.drive(true, true, endoscope_config());
-  INFO("endoscope_config(): " << preset.tracked_after_init << " of " << preset.frames_after_init
+  const LoopRun preset = lap.drive(true, true, endoscope_options());
+  INFO("endoscope_options(): " << preset.tracked_after_init << " of " << preset.frames_after_init
                               << " frames tracked, ATE " << ate_rmse(preset));
   CHECK(preset.tracked_after_init == preset.frames_after_init);
   CHECK(preset.loops.size() == 1);
@@ -300,7 +300,7 @@ TEST_CASE("Loop closing: lap after lap, the map is re-used and only true loops c
   options.seed = 11;
   options.path = CameraPath::Loop;
   const Circuit lap(options);
-  const LoopRun laps = lap.drive_laps(kLaps, endoscope_config());
+  const LoopRun laps = lap.drive_laps(kLaps, endoscope_options());
   INFO("ATE " << ate_rmse(laps) << " with " << laps.loops.size() << " loops, one lap " << lap.lap_length()
               << "; " << laps.tracked_after_init << " of " << laps.frames_after_init << " frames tracked");
   for (std::size_t k = 0; k < laps.keyframes_at_lap.size(); ++k) {

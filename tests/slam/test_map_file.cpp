@@ -65,7 +65,7 @@ WorldOptions circuit(int frames) {
   return options;
 }
 
-SystemConfig config_for(const World& world) { return test_support::deterministic_config(world, 800); }
+SystemOptions config_for(const World& world) { return test_support::deterministic_config(world, 800); }
 
 struct Run {
   Trajectory trajectory;
@@ -250,7 +250,7 @@ TEST_CASE("A bad map file is refused with InputError naming it and the problem, 
     CHECK(map.keyframe_count() == 0);
   }
   SECTION("another scale pyramid") {
-    SystemConfig config = config_for(world);
+    SystemOptions config = config_for(world);
     config.extractor.n_levels = 6;
     Slam slam(world.camera(), config);
     CHECK_THROWS_WITH(slam.load_map(mapped_stretch().string(), LoadedMapUse::Localisation),

@@ -18,7 +18,7 @@ TEST_CASE("A keyframe's frame waits for the mapper's new points unless it tracke
   std::vector<RenderedFrame> frames;
   for (int i = 0; i < world.frame_count(); ++i) frames.push_back(world.render(i));
   const auto run = [&](int wait_below) {
-    SystemConfig config = deterministic_config(world);
+    SystemOptions config = deterministic_config(world);
     config.deterministic = false;
     config.new_points_wait_below = wait_below;
     System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
@@ -37,7 +37,7 @@ TEST_CASE("A keyframe's frame waits for the mapper's new points unless it tracke
     CHECK(tracked == results.size() - first);
   };
   // The default waits at every keyframe, and only there.
-  const std::vector<TrackResult> always = run(SystemConfig{}.new_points_wait_below);
+  const std::vector<TrackResult> always = run(SystemOptions{}.new_points_wait_below);
   int keyframes = 0;
   for (const TrackResult& result : always) {
     keyframes += result.new_keyframe;
@@ -60,8 +60,8 @@ TEST_CASE("A keyframe's frame waits for the mapper's new points unless it tracke
   check_tracked(bounded);
 }
 
-TEST_CASE("SystemConfig rejects a negative new_points_wait_below", "[system]") {
-  SystemConfig config;
+TEST_CASE("SystemOptions rejects a negative new_points_wait_below", "[system]") {
+  SystemOptions config;
   config.new_points_wait_below = -1;
   CHECK_THROWS_AS(config.validate(), InputError);
 }

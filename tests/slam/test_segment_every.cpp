@@ -31,7 +31,7 @@ struct Outcome {
 };
 
 Outcome run(const World& world, int segment_every) {
-  SystemConfig config = test_support::deterministic_config(world);
+  SystemOptions config = test_support::deterministic_config(world);
   config.segment_every = segment_every;
   Outcome outcome;
   System<CountingSegmenter, MaskRejector, CeresBackend> slam(world.camera(), config,

@@ -24,7 +24,7 @@ struct Outcome {
 Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth, Trajectory& second_truth) {
   const World first = make_world("endoscope", test_support::small_world(60, false, 1));
   const World second = make_world("endoscope", test_support::small_world(90, false, 2));
-  SystemConfig config = test_support::deterministic_config(first);
+  SystemOptions config = test_support::deterministic_config(first);
   config.tracker.new_map_after_lost_seconds = new_map_after_lost_seconds;
   System<GroundTruthMasks, MaskRejector, CeresBackend> slam(first.camera(), config);
   Outcome outcome;

@@ -33,8 +33,8 @@ struct Outcome {
 // Masks every 30th frame at 30 fps: the carried masks reach 29 frames (0.97 s), past the 0.5 s bound.
 constexpr int kEvery = 30;
 
-SystemConfig config_for(const World& world, double max_age) {
-  SystemConfig config = test_support::deterministic_config(world);
+SystemOptions config_for(const World& world, double max_age) {
+  SystemOptions config = test_support::deterministic_config(world);
   config.segment_every = kEvery;
   config.max_mask_age_s = max_age;
   return config;

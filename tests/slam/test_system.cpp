@@ -37,7 +37,7 @@ using test_support::small_world;
 // with a dynamic world's masks, that is the dynamic world's twin (the same scene with nothing moving).
 template <class R>
 RunSummary run(const std::string& kind, const WorldOptions& options, int n_features = 600,
-               std::size_t max_frames = std::numeric_limits<std::size_t>::max(), const SystemConfig& preset = {},
+               std::size_t max_frames = std::numeric_limits<std::size_t>::max(), const SystemOptions& preset = {},
                const std::optional<WorldOptions>& masks_from = std::nullopt) {
   const World world = make_world(kind, options);
   System<GroundTruthMasks, R, CeresBackend> slam(world.camera(), deterministic_config(world, n_features, preset));
@@ -116,15 +116,15 @@ TEST_CASE("Underwater world with masked fish: the map keeps its geometry", "[sys
 TEST_CASE("Driving world: masking the traffic keeps the road's geometry, the traffic alone drags it away", "[system][accuracy]") {
   const WorldOptions options = small_world(150, true);
   const std::size_t all_frames = std::numeric_limits<std::size_t>::max();
-  const RunSummary masked = run<MaskRejector>("driving", options, 600, all_frames, driving_config());
-  const RunSummary unmasked = run<NoRejector>("driving", options, 600, all_frames, driving_config());
+  const RunSummary masked = run<MaskRejector>("driving", options, 600, all_frames, driving_options());
+  const RunSummary unmasked = run<NoRejector>("driving", options, 600, all_frames, driving_options());
   const double masked_rmse = ate_rmse(masked);
   const double unmasked_rmse = ate_rmse(unmasked);
   INFO("ATE masked " << masked_rmse << ", unmasked " << unmasked_rmse << ", path " << masked.path_length);
   INFO("masked: tracked " << masked.tracked_after_init << " of " << masked.frames_after_init);
   CHECK(masked.frames_after_init >= 140);
   CHECK(masked.tracked_after_init == masked.frames_after_init);
-  // Measured: masked 0.698 (94 % lower), unmasked 11.3, path 44.7 (0.604 and 11.0 before driving_config()'s
+  // Measured: masked 0.698 (94 % lower), unmasked 11.3, path 44.7 (0.604 and 11.0 before driving_options()'s
   // keyframe rule went from 0.5 to 0.8, which halved the masked ATE summed over six seeds at 640x480). At
   // 320x240 even the static world ends at 0.38 % of its path (driving-slam, 1000 features), so the bound is
   // 2 %, not the 1 % of 640x480.
@@ -143,7 +143,7 @@ TEST_CASE("Filling the mask closes the leak: the masked instruments cost no more
   WorldOptions still = dynamic;
   still.moving_objects = false;
   const auto all = std::numeric_limits<std::size_t>::max();
-  SystemConfig filled;
+  SystemOptions filled;
   filled.extractor.mask_fill = true;
   const double twin = ate_rmse(run<MaskRejector>("endoscope", still, 600, all, filled, dynamic));
   const double masked = ate_rmse(run<MaskRejector>("endoscope", dynamic, 600, all, filled));
@@ -158,7 +158,7 @@ TEST_CASE("Filling the mask closes the leak: the masked instruments cost no more
 }
 
 TEST_CASE("A deterministic run is bit-for-bit repeatable, whatever OpenCV's thread count", "[system]") {
-  // OpenCV's worker pool is the process's setting, which SystemConfig::deterministic leaves to the caller.
+  // OpenCV's worker pool is the process's setting, which SystemOptions::deterministic leaves to the caller.
   const WorldOptions options = small_world(40, true);
   const int threads = cv::getNumThreads();
   cv::setNumThreads(1);
@@ -211,7 +211,7 @@ struct FailingLocalBackend {
 TEST_CASE("An error on the mapper thread reaches the caller's next call instead of terminating the process",
           "[system]") {
   const World world = make_world("endoscope", small_world(60, false));
-  SystemConfig config = deterministic_config(world);
+  SystemOptions config = deterministic_config(world);
   config.deterministic = false;
   System<NoSegmenter, NoRejector, FailingLocalBackend> slam(world.camera(), config);
   SyntheticSequence sequence(world);
@@ -237,7 +237,7 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
   const World world = make_world("endoscope", small_world(3, false));
   using Slam = System<NoSegmenter, NoRejector, CeresBackend>;
   const auto message_for = [&](auto&& change) {
-    SystemConfig config = deterministic_config(world);
+    SystemOptions config = deterministic_config(world);
     change(config);
     try {
       Slam slam(world.camera(), config);
@@ -248,47 +248,47 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
   };
   using Catch::Matchers::Contains;
   // The initialisation's doubled budget is capped at the extractor's maximum instead of refused.
-  CHECK(message_for([](SystemConfig& c) { c.extractor.n_features = kMaxOrbFeatures; }) == "no error");
-  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = std::nan(""); }),
+  CHECK(message_for([](SystemOptions& c) { c.extractor.n_features = kMaxOrbFeatures; }) == "no error");
+  CHECK_THAT(message_for([](SystemOptions& c) { c.mapper.max_parallax_cosine = std::nan(""); }),
              Contains("mapper.max_parallax_cosine must be in (0, 1], got nan"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.max_parallax_cosine = 1.5; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.mapper.max_parallax_cosine = 1.5; }),
              Contains("mapper.max_parallax_cosine"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.min_pose_inliers = 3; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.min_pose_inliers = 3; }),
              Contains("tracker.min_pose_inliers must be >= 4, got 3"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.keyframe_tracked_ratio = 0; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.keyframe_tracked_ratio = 0; }),
              Contains("tracker.keyframe_tracked_ratio"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.falling_keyframe_ratio = 1.5; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.falling_keyframe_ratio = 1.5; }),
              Contains("tracker.falling_keyframe_ratio must be in [0, 1], got 1.5"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.scarce_keyframe_tracked = -1; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.scarce_keyframe_tracked = -1; }),
              Contains("tracker.scarce_keyframe_tracked must be >= 0, got -1"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.new_map_after_lost_seconds = -1; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.new_map_after_lost_seconds = -1; }),
              Contains("tracker.new_map_after_lost_seconds must be >= 0 and finite, got -1"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.local_map_match_ratio = 0; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.local_map_match_ratio = 0; }),
              Contains("tracker.local_map_match_ratio must be in (0, 1], got 0"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.init_match_ratio = 1.5f; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.init_match_ratio = 1.5f; }),
              Contains("tracker.init_match_ratio must be in (0, 1], got 1.5"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.tracker.relocalisation_match_ratio = std::nanf(""); }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.relocalisation_match_ratio = std::nanf(""); }),
              Contains("tracker.relocalisation_match_ratio"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = -0.1; }), Contains("max_mask_age_s"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = std::nan(""); }), Contains("max_mask_age_s"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.max_mask_age_s = std::numeric_limits<double>::infinity(); }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.max_mask_age_s = -0.1; }), Contains("max_mask_age_s"));
+  CHECK_THAT(message_for([](SystemOptions& c) { c.max_mask_age_s = std::nan(""); }), Contains("max_mask_age_s"));
+  CHECK_THAT(message_for([](SystemOptions& c) { c.max_mask_age_s = std::numeric_limits<double>::infinity(); }),
              Contains("max_mask_age_s"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.stale_mask_grow = 65; }), Contains("stale_mask_grow"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.stale_mask_grow = -1; }), Contains("stale_mask_grow"));
-  CHECK(message_for([](SystemConfig& c) { c.max_mask_age_s = 0.0; }) == "no error");
-  CHECK_THAT(message_for([](SystemConfig& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.min_sim3_inliers = 2; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.stale_mask_grow = 65; }), Contains("stale_mask_grow"));
+  CHECK_THAT(message_for([](SystemOptions& c) { c.stale_mask_grow = -1; }), Contains("stale_mask_grow"));
+  CHECK(message_for([](SystemOptions& c) { c.max_mask_age_s = 0.0; }) == "no error");
+  CHECK_THAT(message_for([](SystemOptions& c) { c.mapper.local_window = 0; }), Contains("mapper.local_window"));
+  CHECK_THAT(message_for([](SystemOptions& c) { c.loop.min_sim3_inliers = 2; }),
              Contains("loop.min_sim3_inliers must be >= 3, got 2"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.max_candidates = 0; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.loop.max_candidates = 0; }),
              Contains("loop.max_candidates must be >= 1, got 0"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.loop.max_correction_ratio = std::nan(""); }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.loop.max_correction_ratio = std::nan(""); }),
              Contains("loop.max_correction_ratio"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.fps = std::numeric_limits<double>::infinity(); }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.fps = std::numeric_limits<double>::infinity(); }),
              Contains("fps must be finite and > 0"));
-  CHECK_THAT(message_for([](SystemConfig& c) { c.vocabulary_path = "/nonexistent/orb_vocabulary.bin"; }),
+  CHECK_THAT(message_for([](SystemOptions& c) { c.vocabulary_path = "/nonexistent/orb_vocabulary.bin"; }),
              Contains("cannot open the vocabulary file") && Contains("/nonexistent/orb_vocabulary.bin"));
-  CHECK(message_for([](SystemConfig&) {}) == "no error");
-  CHECK(message_for([](SystemConfig& c) { c = driving_config(); }) == "no error");
+  CHECK(message_for([](SystemOptions&) {}) == "no error");
+  CHECK(message_for([](SystemOptions& c) { c = driving_options(); }) == "no error");
 }
 
 TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a keyframe inside the spacing", "[system]") {
@@ -296,7 +296,7 @@ TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a key
   // The frames after initialisation that made a keyframe, with a ten-frame spacing and the relative urgent
   // rule off, so that only the scarce rule can shorten the spacing.
   const auto keyframe_frames = [&](int scarce) {
-    SystemConfig config = deterministic_config(world);
+    SystemOptions config = deterministic_config(world);
     config.tracker.min_frames_between_keyframes = 10;
     config.tracker.urgent_keyframe_ratio = 0.0;
     config.tracker.scarce_keyframe_tracked = scarce;

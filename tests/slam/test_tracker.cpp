@@ -19,7 +19,7 @@ TEST_CASE("A frame becomes a keyframe under the lock it was tracked with, so no 
   // inserting its keyframe, the keyframe would keep the pose from before the correction.
   const WorldOptions options = test_support::small_world(40, false);
   const World world = make_world("endoscope", options);
-  const SystemConfig config = test_support::deterministic_config(world);
+  const SystemOptions config = test_support::deterministic_config(world);
   const Vocabulary vocabulary = Vocabulary::load(default_vocabulary_path());
   Map map(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary);
   CeresBackend backend;

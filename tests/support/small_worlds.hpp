@@ -6,7 +6,7 @@
 #include <cstdint>
 
 #include "maskslam/sim/world.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 namespace maskslam::test_support {
 
@@ -20,7 +20,7 @@ inline WorldOptions small_world(int frames, bool moving, std::uint64_t seed = 1)
   return options;
 }
 
-inline SystemConfig deterministic_config(const World& world, int n_features = 600, SystemConfig config = {}) {
+inline SystemOptions deterministic_config(const World& world, int n_features = 600, SystemOptions config = {}) {
   config.deterministic = true;
   config.fps = world.options().fps;
   config.extractor.n_features = n_features;

@@ -10,7 +10,7 @@
 ///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--strict] [--quiet]
 ///       --out OUTDIR
 ///
-/// The preset (presets.hpp) gives the segmenter, rejector, backend and SystemConfig; --segmenter,
+/// The preset (presets.hpp) gives the segmenter, rejector, backend and SystemOptions; --segmenter,
 /// --rejector and --backend override its choices, and the camera settings file its config
 /// (apply_settings). ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter
 /// (segment/network_presets.hpp), from models/ unless --model names another file. The names map onto

@@ -45,7 +45,7 @@ concept FeatureRejector = std::copy_constructible<R> &&
 
 /// Optional extension: a rejector that rejects by mask can name the pixels the ORB extractor should not spend
 /// features on (CV_8UC1 of the mask's size, non-zero = avoid), so the budget goes to what it will keep.
-/// System uses it when SystemConfig::extract_with_mask is set; rejectors without it get unmasked extraction.
+/// System uses it when SystemOptions::extract_with_mask is set; rejectors without it get unmasked extraction.
 template <class R>
 concept ProvidesExtractionMask = requires(const R& rejector, const cv::Mat& mask) {
   { rejector.extraction_mask(mask) } -> std::same_as<cv::Mat>;

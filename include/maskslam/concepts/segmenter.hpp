@@ -34,7 +34,7 @@ concept Segmenter = std::movable<S> && requires(S& segmenter, const Segmentation
 };
 
 /// A segmenter that can also mask a frame with a cheaper rule of its own, for frames whose carried mask has
-/// grown stale (SystemConfig::max_mask_age_s); an empty result means it has none, and the carried mask is
+/// grown stale (SystemOptions::max_mask_age_s); an empty result means it has none, and the carried mask is
 /// grown instead. segment_fallback() may run on the tracking thread while segment() runs on the segmentation
 /// thread, so the two must share no state (segment/with_fallback.hpp).
 template <class S>

@@ -28,7 +28,7 @@
 #include <string>
 
 #include "maskslam/geometry/camera.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 namespace maskslam {
 
@@ -73,7 +73,7 @@ struct CameraSettings {
 
 /// The preset with what the file states laid over it: fps, the ORBextractor.* and Tracker.* keys. The SLAM
 /// programs and a library user who follows the README get the same configuration from the same file.
-SystemConfig apply_settings(const CameraSettings& settings, SystemConfig preset);
+SystemOptions apply_settings(const CameraSettings& settings, SystemOptions preset);
 
 /// Reads an ORB-SLAM2/ORB-SLAM3 settings file.
 CameraSettings read_settings(const std::string& path);

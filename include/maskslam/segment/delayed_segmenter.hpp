@@ -12,7 +12,7 @@ namespace maskslam {
 
 /// Any segmenter made to take a fixed time per frame: its mask is returned `latency` after the call began
 /// (or when it is done, if it takes longer). Stands in for a network of known cost, to measure what a slow
-/// segmenter does to a run (SystemConfig::segment_every, asynchronous segmentation) without one.
+/// segmenter does to a run (SystemOptions::segment_every, asynchronous segmentation) without one.
 template <Segmenter S>
 class DelayedSegmenter {
  public:

@@ -8,7 +8,7 @@ namespace maskslam {
 
 /// A slow segmenter (a network, say) with a cheap one for the frames its carried masks no longer cover:
 /// System masks a frame with `Fallback` when the newest mask of `Primary` is older than
-/// SystemConfig::max_mask_age_s. The two are separate objects, so the fallback may run on the tracking
+/// SystemOptions::max_mask_age_s. The two are separate objects, so the fallback may run on the tracking
 /// thread while the primary runs on the segmentation thread.
 template <Segmenter Primary, Segmenter Fallback>
 class WithFallback {

@@ -11,7 +11,7 @@
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/map.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 namespace maskslam {
 

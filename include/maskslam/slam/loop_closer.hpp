@@ -15,7 +15,7 @@
 #include "maskslam/geometry/sim3.hpp"
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/map.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 namespace maskslam {
 

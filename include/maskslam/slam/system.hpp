@@ -51,7 +51,7 @@
 #include "maskslam/slam/map.hpp"
 #include "maskslam/slam/map_file.hpp"
 #include "maskslam/slam/segmentation_worker.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 #include "maskslam/slam/track_result.hpp"
 #include "maskslam/slam/tracker.hpp"
 #include "maskslam/trajectory.hpp"
@@ -83,10 +83,10 @@ class System {
   using BackendType = B;
 
   /// Throws InputError when the camera fails PinholeCamera::validate() or the configuration
-  /// SystemConfig::validate(), the extractor options are invalid, or the vocabulary cannot be loaded.
-  System(const PinholeCamera& camera, const SystemConfig& config, S segmenter = {}, R rejector = {}, B backend = {})
+  /// SystemOptions::validate(), the extractor options are invalid, or the vocabulary cannot be loaded.
+  System(const PinholeCamera& camera, const SystemOptions& config, S segmenter = {}, R rejector = {}, B backend = {})
       : camera_(validated(camera)),
-        config_(validated(config)),
+        options_(validated(config)),
         segmenter_(std::move(segmenter)),
         rejector_(std::move(rejector)),
         backend_(std::move(backend)),
@@ -94,17 +94,17 @@ class System {
         init_extractor_(initialisation_extractor(config)),
         vocabulary_(Vocabulary::load(config.vocabulary_path.empty() ? default_vocabulary_path() : config.vocabulary_path)),
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
-        tracker_(map_, camera_, config_, BackendRef(backend_)),
-        mapper_(map_, camera_, config_.mapper, BackendRef(backend_)),
-        loop_closer_(map_, camera_, config_.loop, BackendRef(backend_), !config_.deterministic),
-        carrier_(config_.mask_carrier) {
+        tracker_(map_, camera_, options_, BackendRef(backend_)),
+        mapper_(map_, camera_, options_.mapper, BackendRef(backend_)),
+        loop_closer_(map_, camera_, options_.loop, BackendRef(backend_), !options_.deterministic),
+        carrier_(options_.mask_carrier) {
     mapper_.set_cull_callback([this](const KeyFrame& culled, const Map& map) { tracker_.reanchor(culled, map); });
     loop_closer_.set_correction_callback([this](const Map& map) {
       tracker_.follow_map(map);
       ++map_corrections_;
     });
-    if (!config_.deterministic) worker_ = std::thread([this] { run_mapper(); });
-    if (config_.asynchronous_segmentation) segmentation_ = std::make_unique<detail::SegmentationWorker<S>>(segmenter_);
+    if (!options_.deterministic) worker_ = std::thread([this] { run_mapper(); });
+    if (options_.asynchronous_segmentation) segmentation_ = std::make_unique<detail::SegmentationWorker<S>>(segmenter_);
   }
 
   System(const System&) = delete;
@@ -134,7 +134,7 @@ class System {
     double segmentation_ms = 0.0;
     double extraction_ms = 0.0;
     OrbExtractor& extractor = tracker_.state() == TrackingState::Initializing ? init_extractor_ : extractor_;
-    if (config_.deterministic) {
+    if (options_.deterministic) {
       auto t = std::chrono::steady_clock::now();
       mask = mask_for(input);
       segmentation_ms = detail::milliseconds_since(t);
@@ -177,7 +177,7 @@ class System {
     }
     const std::optional<KeyFrameId> keyframe = result.keyframe;
     result.tracking_ms = detail::milliseconds_since(tracking_start);
-    if (keyframe && config_.deterministic) {
+    if (keyframe && options_.deterministic) {
       const auto mapping_start = std::chrono::steady_clock::now();
       mapper_.map_keyframe(*keyframe);
       result.loop_closed = loop_closer_.process(*keyframe);
@@ -188,8 +188,8 @@ class System {
       ++keyframes_handed_;
       queue_changed_.notify_one();
       // The frames after a keyframe track against its new points; a frame that tracked many loses little
-      // going on without them (SystemConfig::new_points_wait_below).
-      if (config_.wait_for_new_points && result.tracked_points < config_.new_points_wait_below) {
+      // going on without them (SystemOptions::new_points_wait_below).
+      if (options_.wait_for_new_points && result.tracked_points < options_.new_points_wait_below) {
         const auto wait_start = std::chrono::steady_clock::now();
         points_added_.wait(lock, [this] { return keyframes_with_points_ == keyframes_handed_ || worker_error_; });
         result.mapper_wait_ms = detail::milliseconds_since(wait_start);
@@ -222,7 +222,7 @@ class System {
     finished_ = true;
     rethrow_worker_error();
     loop_closer_.finish();
-    if (config_.global_ba_at_finish && first && !tracker_.map_fixed()) mapper_.optimize_global();
+    if (options_.global_ba_at_finish && first && !tracker_.map_fixed()) mapper_.optimize_global();
   }
 
   /// Starts from a map written by save_map(), before the first frame. Localisation tracks against the
@@ -261,7 +261,7 @@ class System {
   TrackingState state() const { return tracker_.state(); }
   std::optional<std::uint64_t> initialization_frame() const { return tracker_.initialization_frame(); }
   const PinholeCamera& camera() const { return camera_; }
-  const SystemConfig& config() const { return config_; }
+  const SystemOptions& options() const { return options_; }
   const LocalMapper& mapper() const { return mapper_; }
   /// The loops closed so far. While the mapper thread runs, hold map().mutex() when reading it.
   const LoopCloser& loop_closer() const { return loop_closer_; }
@@ -275,11 +275,11 @@ class System {
     camera.validate();
     return camera;
   }
-  static const SystemConfig& validated(const SystemConfig& config) {
+  static const SystemOptions& validated(const SystemOptions& config) {
     config.validate();
     return config;
   }
-  static OrbExtractorOptions initialisation_extractor(const SystemConfig& config) {
+  static OrbExtractorOptions initialisation_extractor(const SystemOptions& config) {
     OrbExtractorOptions options = config.extractor;
     // Capped, so that a budget the extractor accepts is not refused once multiplied.
     options.n_features = static_cast<int>(
@@ -291,8 +291,8 @@ class System {
   cv::Mat mask_for(const SegmentationInput& input) {
     cv::Mat mask = newest_mask(input);
     mask_kind_ = mask_source_.index == frame_index_ ? MaskSource::Segmented : MaskSource::Carried;
-    const bool stale = mask_kind_ == MaskSource::Carried && config_.max_mask_age_s > 0 &&
-                       input.timestamp - mask_source_.timestamp > config_.max_mask_age_s;
+    const bool stale = mask_kind_ == MaskSource::Carried && options_.max_mask_age_s > 0 &&
+                       input.timestamp - mask_source_.timestamp > options_.max_mask_age_s;
     if (!stale) return mask;
     if constexpr (ProvidesFallbackSegmentation<S>) {
       if (cv::Mat own = segmenter_.segment_fallback(input); !own.empty()) {
@@ -302,7 +302,7 @@ class System {
     }
     mask_kind_ = MaskSource::StaleGrown;
     cv::Mat grown = mask.clone();  // the carrier may hand back the stored mask itself
-    detail::morph(grown, cv::MORPH_DILATE, config_.stale_mask_grow);
+    detail::morph(grown, cv::MORPH_DILATE, options_.stale_mask_grow);
     return grown;
   }
 
@@ -316,12 +316,12 @@ class System {
       const int age = int(frame_index_ - newest.index);
       return age == 0 ? newest.mask : carrier_.carry(newest.mask, newest.image, input.image, age);
     }
-    const bool segment_now = config_.segment_every <= 1 || frame_index_ % std::uint64_t(config_.segment_every) == 0 ||
+    const bool segment_now = options_.segment_every <= 1 || frame_index_ % std::uint64_t(options_.segment_every) == 0 ||
                              mask_source_.mask.empty();
     if (segment_now) {
       cv::Mat mask = segmenter_.segment(input);
-      mask_source_ = {config_.segment_every > 1 ? mask : cv::Mat(),
-                      config_.segment_every > 1 ? input.image.clone() : cv::Mat(), frame_index_, input.timestamp};
+      mask_source_ = {options_.segment_every > 1 ? mask : cv::Mat(),
+                      options_.segment_every > 1 ? input.image.clone() : cv::Mat(), frame_index_, input.timestamp};
       return mask;
     }
     return carrier_.carry(mask_source_.mask, mask_source_.image, input.image,
@@ -330,13 +330,13 @@ class System {
 
   cv::Mat extraction_mask(const cv::Mat& mask) const {
     if constexpr (ProvidesExtractionMask<R>) {
-      if (config_.extract_with_mask && !mask.empty()) return rejector_.extraction_mask(mask);
+      if (options_.extract_with_mask && !mask.empty()) return rejector_.extraction_mask(mask);
     }
     return cv::Mat();
   }
 
   bool mapper_idle() {
-    if (config_.deterministic) return true;
+    if (options_.deterministic) return true;
     std::lock_guard lock(queue_mutex_);
     return queue_.empty() && !mapper_busy_;
   }
@@ -393,7 +393,7 @@ class System {
   }
 
   PinholeCamera camera_;
-  SystemConfig config_;
+  SystemOptions options_;
   S segmenter_;
   R rejector_;
   B backend_;

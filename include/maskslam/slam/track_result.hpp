@@ -22,8 +22,8 @@ inline const char* to_string(TrackingState state) {
 /// Where a frame's mask came from.
 enum class MaskSource {
   Segmented,   ///< the segmenter ran on this frame
-  Carried,     ///< a mask of an earlier frame carried to it, within SystemConfig::max_mask_age_s
-  StaleGrown,  ///< carried from longer ago than that, and grown by SystemConfig::stale_mask_grow
+  Carried,     ///< a mask of an earlier frame carried to it, within SystemOptions::max_mask_age_s
+  StaleGrown,  ///< carried from longer ago than that, and grown by SystemOptions::stale_mask_grow
   Fallback,    ///< carried from longer ago than that, so the segmenter's fallback masked the frame
 };
 
@@ -65,7 +65,7 @@ struct TrackResult {
   /// this frame (System::set_aside_maps()) and a new one is initialised from the next frames.
   bool new_map = false;
   /// Frames and seconds since the image the frame's mask was computed on: 0 when the segmenter (or its
-  /// fallback) ran on this frame, more when the mask was carried (SystemConfig::segment_every).
+  /// fallback) ran on this frame, more when the mask was carried (SystemOptions::segment_every).
   int mask_age_frames = 0;
   double mask_age_s = 0.0;
   MaskSource mask_source = MaskSource::Segmented;
@@ -90,7 +90,7 @@ struct TrackResult {
   double tracking_ms = 0.0;
   double mapping_ms = 0.0;
   /// Of total_ms: how long the frame, having made a keyframe, waited for the threaded mapper's new points
-  /// (SystemConfig::wait_for_new_points).
+  /// (SystemOptions::wait_for_new_points).
   double mapper_wait_ms = 0.0;
 };
 

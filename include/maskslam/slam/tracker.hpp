@@ -13,7 +13,7 @@
 #include "maskslam/slam/backend_ref.hpp"
 #include "maskslam/slam/frame.hpp"
 #include "maskslam/slam/map.hpp"
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 #include "maskslam/slam/track_result.hpp"
 #include "maskslam/trajectory.hpp"
 
@@ -39,7 +39,7 @@ class Tracker {
   /// Local keyframes for local-map tracking: enough to cover the view, bounded so the cost stays flat.
   static constexpr std::size_t kMaxLocalKeyframes = 80;
 
-  Tracker(Map& map, const PinholeCamera& camera, const SystemConfig& config, BackendRef backend);
+  Tracker(Map& map, const PinholeCamera& camera, const SystemOptions& config, BackendRef backend);
 
   /// Makes a tracked frame a keyframe of the map and gives its id; called with the map locked.
   using KeyframeInserter = std::function<KeyFrameId(const Frame& frame)>;
@@ -111,7 +111,7 @@ class Tracker {
 
   Map& map_;
   PinholeCamera camera_;
-  SystemConfig config_;
+  SystemOptions options_;
   BackendRef backend_;
 
   TrackingState state_ = TrackingState::Initializing;

@@ -1,7 +1,7 @@
 #pragma once
 
 // Conformance suite for Backend models, shipped or your own: call it from a Catch2 test case and it checks
-// the contract of concepts/backend.hpp on synthetic bundles with known truth (backend/synthetic_bundle.hpp):
+// the contract of concepts/backend.hpp on synthetic bundles with known truth (testing/synthetic_bundle.hpp):
 //
 //   TEST_CASE("my backend") { maskslam::testing::check_backend_conformance(MyBackend{}); }
 //
@@ -34,7 +34,7 @@
 
 #include "maskslam/backend/bundle_problem.hpp"
 #include "maskslam/backend/no_backend.hpp"
-#include "maskslam/backend/synthetic_bundle.hpp"
+#include "maskslam/testing/synthetic_bundle.hpp"
 #include "maskslam/concepts/backend.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/geometry/se3.hpp"

@@ -22,7 +22,7 @@
 #include "maskslam/concepts/rejector.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/features/orb_extractor.hpp"
-#include "maskslam/features/synthetic_texture.hpp"
+#include "maskslam/testing/synthetic_texture.hpp"
 
 namespace maskslam::testing {
 

@@ -1,4 +1,4 @@
-#include "maskslam/slam/system_config.hpp"
+#include "maskslam/slam/system_options.hpp"
 
 #include <cmath>
 #include <initializer_list>
@@ -15,17 +15,17 @@ template <class T>
 void require(bool ok, const char* name, T value, const char* range) {
   if (ok) return;
   std::ostringstream message;
-  message << "SystemConfig: " << name << " must be " << range << ", got " << value;
+  message << "SystemOptions: " << name << " must be " << range << ", got " << value;
   throw InputError(message.str());
 }
 
 }  // namespace
 
-void SystemConfig::validate() const {
+void SystemOptions::validate() const {
   require(segment_every >= 1 && segment_every <= 1000, "segment_every", segment_every, "in 1..1000");
   require(new_points_wait_below >= 0, "new_points_wait_below", new_points_wait_below, ">= 0");
   if (asynchronous_segmentation && (deterministic || segment_every != 1)) {
-    throw InputError("SystemConfig: asynchronous_segmentation needs deterministic off and segment_every 1");
+    throw InputError("SystemOptions: asynchronous_segmentation needs deterministic off and segment_every 1");
   }
   require(max_mask_age_s >= 0 && std::isfinite(max_mask_age_s), "max_mask_age_s", max_mask_age_s, "finite and >= 0");
   require(stale_mask_grow >= 0 && stale_mask_grow <= 64, "stale_mask_grow", stale_mask_grow, "in 0..64");
