@@ -5,8 +5,11 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "map_bundle.hpp"
+#include "maskslam/geometry/band_grid.hpp"
 #include "maskslam/geometry/triangulation.hpp"
 #include "point_fusion.hpp"
 #include "projection.hpp"
@@ -176,16 +179,29 @@ std::vector<LocalMapper::PairMatch> LocalMapper::match_epipolar(const EpipolarPa
     }
     return p_world;
   };
+  // kf2's keypoints near each epipolar line come from a grid: the band is as wide as the test below lets the
+  // coarsest keypoint lie off the line, plus a pixel, so the grid only skips keypoints the test would refuse.
+  std::vector<Eigen::Vector2d> positions2;
+  double max_sigma2 = 0;
+  for (const EpipolarPair::Keypoint& k2 : pair.free2) {
+    positions2.push_back(k2.x * focal);
+    max_sigma2 = std::max(max_sigma2, k2.sigma);
+  }
+  const BandGrid grid2(positions2, 16.0);
+  const double band_half_width = std::sqrt(kChi2OneDof95) * max_sigma2 + 1.0;
   std::vector<PairMatch> best_for2(pair.keypoints2);
+  std::vector<std::size_t> near_line;
   std::vector<std::pair<int, std::size_t>> candidates;  // (distance, entry of free2)
   for (const EpipolarPair::Keypoint& k1 : pair.free1) {
     const Eigen::Vector3d line = E * k1.x.homogeneous();
     const double line_norm = line.head<2>().norm();
     if (!(line_norm > 0)) continue;
     const std::uint8_t* d1 = pair.descriptors1.ptr<std::uint8_t>(k1.index);
-    // Candidates in order of descriptor distance; the nearest that the geometry accepts wins.
+    near_line.clear();
+    grid2.collect({line.x(), line.y(), line.z() * focal}, band_half_width, near_line);
+    // Candidates in order of descriptor distance, ties in keypoint order; the nearest the geometry accepts wins.
     candidates.clear();
-    for (std::size_t f = 0; f < pair.free2.size(); ++f) {
+    for (const std::size_t f : near_line) {
       const EpipolarPair::Keypoint& k2 = pair.free2[f];
       const int distance = hamming_distance(d1, pair.descriptors2.ptr<std::uint8_t>(k2.index));
       if (distance > detail::kStrictDistance) continue;
@@ -193,8 +209,7 @@ std::vector<LocalMapper::PairMatch> LocalMapper::match_epipolar(const EpipolarPa
       if (epipolar_pixels * epipolar_pixels > kChi2OneDof95 * k2.sigma * k2.sigma) continue;
       candidates.emplace_back(distance, f);
     }
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(candidates.begin(), candidates.end());
     for (const auto& [distance, f] : candidates) {
       const EpipolarPair::Keypoint& k2 = pair.free2[f];
       if (const std::optional<Eigen::Vector3d> p_world = reconstruct(k1, k2)) {
