@@ -669,6 +669,12 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
 }  // namespace
 
 int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string_view(argv[i]) == "--help" || std::string_view(argv[i]) == "-h") {
+      print_usage(defaults.program, std::cout);
+      return 0;
+    }
+  }
   Arguments arguments;
   CameraSettings settings;
   try {

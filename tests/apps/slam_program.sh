@@ -111,6 +111,11 @@ set -e
 [ "$code" -eq 2 ] || fail "a bad argument exited with $code, expected 2"
 grep -qi "usage" "$work/usage" || fail "a bad argument printed no usage text"
 grep -q "3 fewer than 10 % of the frames tracked" "$work/usage" || fail "the usage text does not give exit code 3"
+# Asked for, the usage text goes to stdout with exit code 0, whatever else the command line holds.
+"$bin/maskslam-slam" --dataset tum:/nonexistent --help > "$work/help" 2> "$work/help.stderr" ||
+  fail "--help exited with $?"
+grep -q "^usage: maskslam-slam --dataset" "$work/help" || fail "--help printed no usage text on stdout"
+[ ! -s "$work/help.stderr" ] || fail "--help wrote to stderr: $(cat "$work/help.stderr")"
 # A still camera (the first image 20 times) at EuRoC-style times, 16 significant digits, with a focal length
 # for another resolution (fx 12572 for 320 pixels: 1.5 degrees across): nothing can be tracked, so exit code
 # 3 with every output written, the intrinsics warned about, and frames.csv giving the times exactly.
