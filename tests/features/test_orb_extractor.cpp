@@ -452,8 +452,8 @@ TEST_CASE("OrbExtractor is deterministic, in parallel too, and reads BGR as grey
   const cv::Mat image = vga_texture();
   cv::Mat mask(kVga, CV_8UC1, cv::Scalar(0));
   cv::circle(mask, cv::Point(300, 200), 120, cv::Scalar(255), cv::FILLED);
-  const OrbExtractor serial;
-  const OrbExtractor parallel(with([](OrbExtractorOptions& o) { o.parallel_levels = true; }));
+  const OrbExtractor serial(with([](OrbExtractorOptions& o) { o.parallel_levels = false; }));
+  const OrbExtractor parallel;  // the default
   const OrbFeatures reference = serial.extract(image, mask);
   CHECK(same_features(reference, serial.extract(image, mask)));
   CHECK(same_features(reference, parallel.extract(image, mask)));

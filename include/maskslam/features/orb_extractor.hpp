@@ -60,7 +60,9 @@ struct OrbExtractorOptions {
   int ini_th_fast = 20;          ///< FAST threshold tried first, 1..255
   int min_th_fast = 7;           ///< FAST threshold for cells where ini_th_fast finds nothing, 1..ini_th_fast
   int cell_size = 30;            ///< FAST grid cell side in level pixels, >= 8
-  bool parallel_levels = false;  ///< process levels with cv::parallel_for_; the result is identical
+  /// Process the pyramid levels with cv::parallel_for_; the keypoints are the same. A deterministic System
+  /// turns it off.
+  bool parallel_levels = true;
   /// A corner is dropped when a masked pixel lies within this many pixels of its level (a square),
   /// 0..kOrbEdge.
   /// FAST decides on a ring of radius 3 around the corner: where the ring crosses a moving object's rim, the

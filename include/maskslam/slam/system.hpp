@@ -90,7 +90,7 @@ class System {
         segmenter_(std::move(segmenter)),
         rejector_(std::move(rejector)),
         backend_(std::move(backend)),
-        extractor_(config.extractor),
+        extractor_(extractor_options(config)),
         init_extractor_(initialisation_extractor(config)),
         vocabulary_(Vocabulary::load(config.vocabulary_path.empty() ? default_vocabulary_path() : config.vocabulary_path)),
         map_(config.extractor.scale_factor, config.extractor.n_levels, &vocabulary_),
@@ -279,8 +279,14 @@ class System {
     config.validate();
     return config;
   }
-  static OrbExtractorOptions initialisation_extractor(const SystemOptions& config) {
+  // Deterministic, extraction stays on the calling thread with everything else (the keypoints are the same).
+  static OrbExtractorOptions extractor_options(const SystemOptions& config) {
     OrbExtractorOptions options = config.extractor;
+    options.parallel_levels = options.parallel_levels && !config.deterministic;
+    return options;
+  }
+  static OrbExtractorOptions initialisation_extractor(const SystemOptions& config) {
+    OrbExtractorOptions options = extractor_options(config);
     // Capped, so that a budget the extractor accepts is not refused once multiplied.
     options.n_features = static_cast<int>(
         std::min<long>(static_cast<long>(options.n_features) * config.init_feature_factor, kMaxOrbFeatures));
