@@ -23,6 +23,7 @@ IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 #                   (car or pedestrian, mask 255); needs the depth/ folder of maskslam-synth
 DRIVING_CLASSES = ("static", "far_or_sky", "moving_object")
 LABEL_SCHEMES = ("binary", "driving_classes")
+DEPTH_SCALE = 5000.0  # maskslam-synth's 16-bit depth PNG: metres x 5000
 
 
 def _find_dir(root, candidates, what):
@@ -102,6 +103,16 @@ def load_sequence(root, size, scheme, every=1):
         images.append(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))
         labels.append(_read_label(mask_path, depth_path, scheme, size))
     return np.stack(images), np.stack(labels)
+
+
+def load_depths(root, size, every=1):
+    """Every `every`-th frame's depth in metres (float32 N x H x W at `size`, nearest; 0 = no surface), or
+    None when the sequence has no depth/ folder (a user's image/mask folder)."""
+    pairs = list_pairs(root)[::every]
+    if any(depth_path is None for _, _, depth_path in pairs):
+        return None
+    return np.stack([_resize(_read(depth_path, cv2.IMREAD_UNCHANGED), size, cv2.INTER_NEAREST).astype(np.float32)
+                     / DEPTH_SCALE for _, _, depth_path in pairs])
 
 
 def load_frame_labels(root, scheme):

@@ -18,7 +18,7 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from architectures import ARCHITECTURES, make_optimiser  # noqa: E402
-from augment import augment  # noqa: E402
+from augment import Transfer, _hue_rotation, augment, water_veil  # noqa: E402
 from datasets import cross_validation_split, load_sequence  # noqa: E402
 from metrics import binary_scores, wilcoxon_signed_rank  # noqa: E402
 from normalisation import normalise  # noqa: E402
@@ -92,6 +92,40 @@ def check_data_loader(folder):
     print("ok data loader, augmentation, cross-validation split", flush=True)
 
 
+def check_transfer_augmentation():
+    generator = torch.Generator().manual_seed(3)
+    # Rotating the hue by 120 degrees about the grey axis takes red to green and green to blue.
+    assert torch.allclose(_hue_rotation(120) @ torch.tensor([1.0, 0.0, 0.0]), torch.tensor([0.0, 1.0, 0.0]), atol=1e-6)
+    # Re-veiling: no depth = open water = the veil alone (one colour per row, blue-green: red the lowest); a
+    # grey surface keeps its red least (red is attenuated fastest).
+    image = torch.full((3, 16, 16), 128.0)
+    depth = torch.zeros(16, 16)
+    depth[8:] = 2.0
+    veiled, hidden = water_veil(image, depth, generator)
+    assert bool(hidden[:8].all()) and hidden.shape == depth.shape
+    water = veiled[:, :8]
+    assert torch.allclose(water, water[:, :, :1].expand_as(water)) and bool((water[0] <= water[2]).all())
+    assert bool((veiled[0, 8:] < veiled[2, 8:]).all())
+    # Every transfer augmentation at once: the labels move with the pixels (the image encodes its label).
+    labels = torch.zeros(8, 32, 32, dtype=torch.long)
+    labels[:, 2:12, 3:9] = 1
+    labels[:, 20:30, 18:22] = 1
+    images = (labels * 200 + 20).float().unsqueeze(1).repeat(1, 3, 1, 1)
+    options = Transfer(water_veil=1.0, hue=20, colour_cast=0.2, scale=2.0, crop_zoom=1.5, blur=1.0, jpeg=1.0)
+    augmented, moved = augment(images, labels, generator, depths=torch.full((8, 32, 32), 0.5), transfer=options,
+                               jitter=0.0, noise_sigma=0.0)
+    brightness = augmented.mean(dim=1)
+    for i in range(8):
+        if len(moved[i].unique()) == 1:  # zoomed into one side of an edge: one flat colour
+            assert float(brightness[i].max() - brightness[i].min()) < 40, i
+            continue
+        bright = brightness[i] > (brightness[i].max() + brightness[i].min()) / 2
+        agreement = float((bright == (moved[i] == 1)).float().mean())
+        assert agreement > 0.9, (i, agreement)
+    assert set(moved.unique().tolist()) <= {0, 1} and augmented.min() >= 0 and augmented.max() <= 255
+    print("ok transfer augmentation: hue rotation, water veil, labels follow the pixels", flush=True)
+
+
 def check_metrics():
     iou, dice, accuracy = binary_scores(np.array([1, 1, 0, 0], bool), np.array([1, 0, 1, 0], bool))
     assert (iou, dice, accuracy) == (1 / 3, 0.5, 0.5)
@@ -107,6 +141,7 @@ def main():
         for name, arch in sorted(ARCHITECTURES.items()):
             check_architecture(name, arch, folder)
         check_data_loader(folder)
+    check_transfer_augmentation()
     check_metrics()
     print("smoke test passed")
 

@@ -27,9 +27,9 @@ from onnx import numpy_helper
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from architectures import ARCHITECTURES, make_optimiser, predict_labels  # noqa: E402
-from augment import augment  # noqa: E402
-from datasets import (DRIVING_CLASSES, LABEL_SCHEMES, cross_validation_split, load_frame_labels,  # noqa: E402
-                      load_sequence)
+from augment import Transfer, augment  # noqa: E402
+from datasets import (DRIVING_CLASSES, LABEL_SCHEMES, cross_validation_split, load_depths,  # noqa: E402
+                      load_frame_labels, load_sequence)
 from metrics import class_ious, summarise  # noqa: E402
 from normalisation import describe, normalise  # noqa: E402
 from onnx_export import ABSOLUTE_TOLERANCE, RELATIVE_TOLERANCE, export, parity, run_opencv, run_torch  # noqa: E402
@@ -61,6 +61,28 @@ def parse_arguments(argv):
     p.add_argument("--weight-decay", type=float, default=0.0)
     p.add_argument("--dropout", type=float, help="FCN8s only: dropout after fc6 and fc7 (FCN's default 0.5)")
     p.add_argument("--vertical-flip", action="store_true", help="also flip vertically (no 'up' in the domain)")
+    p.add_argument("--jitter", type=float, default=0.2,
+                   help="brightness, contrast and saturation factors in [1 - J, 1 + J] (default 0.2)")
+    p.add_argument("--noise-sigma", type=float, default=6.0,
+                   help="Gaussian noise of a sigma in [0, S] grey levels (default 6)")
+    p.add_argument("--water-veil", type=float, default=0.0,
+                   help="probability of re-veiling an image as sunlit water of a random colour from its depth "
+                        "(maskslam-synth's depth/; open water becomes the veil; default 0: off)")
+    p.add_argument("--open-water", type=float, default=0.0,
+                   help="share of the re-veiled images whose scene ends at a visibility cut U[0, 5] m: what lies "
+                        "beyond becomes water, labels too (default 0: off)")
+    p.add_argument("--hue-jitter", type=float, default=0.0,
+                   help="rotate the hue about the grey axis by U[-D, D] degrees (default 0: off)")
+    p.add_argument("--colour-cast", type=float, default=0.0,
+                   help="multiply each channel by exp(U[-C, C]): white-balance and grey-world shifts (default 0)")
+    p.add_argument("--scale-jitter", type=float, default=1.0,
+                   help="zoom by a factor in [1/S, S]: crop in, or shrink with mirrored borders (default 1: off)")
+    p.add_argument("--crop-zoom", type=float, default=1.0,
+                   help="crop in by a factor U[1, Z] and scale the window to the input (default 1: off)")
+    p.add_argument("--blur", type=float, default=0.0,
+                   help="probability of a Gaussian blur of sigma U[0.5, 2] pixels (default 0)")
+    p.add_argument("--jpeg", type=float, default=0.0,
+                   help="probability of a JPEG round trip at quality U[20, 90] (default 0)")
     p.add_argument("--vgg16-checkpoint", help="torchvision vgg16 state dict to start the encoder from")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
@@ -124,7 +146,12 @@ def learning_rate_schedule(optimiser, steps, warmup_steps):
     return torch.optim.lr_scheduler.LambdaLR(optimiser, factor)
 
 
-def train(network, arch, images, labels, args, log):
+def transfer_options(args):
+    return Transfer(water_veil=args.water_veil, open_water=args.open_water, hue=args.hue_jitter, colour_cast=args.colour_cast,
+                    scale=args.scale_jitter, crop_zoom=args.crop_zoom, blur=args.blur, jpeg=args.jpeg)
+
+
+def train(network, arch, images, labels, args, log, depths=None):
     generator = torch.Generator().manual_seed(args.seed)
     optimiser = make_optimiser(arch.optimiser, network.parameters(), args.lr, args.weight_decay)
     steps_per_epoch = (len(images) + args.batch - 1) // args.batch
@@ -132,6 +159,8 @@ def train(network, arch, images, labels, args, log):
                                       round(args.warmup_epochs * steps_per_epoch))
     image_tensor = torch.from_numpy(images).permute(0, 3, 1, 2)
     label_tensor = torch.from_numpy(labels)
+    depth_tensor = None if depths is None else torch.from_numpy(depths)
+    transfer = transfer_options(args)
     losses = []
     for epoch in range(args.epochs):
         network.train()
@@ -140,7 +169,10 @@ def train(network, arch, images, labels, args, log):
         for start in range(0, len(images), args.batch):
             chosen = order[start:start + args.batch]
             batch_images, batch_labels = augment(image_tensor[chosen].float(), label_tensor[chosen].long(),
-                                                 generator, vertical_flip=args.vertical_flip)
+                                                 generator, vertical_flip=args.vertical_flip, jitter=args.jitter,
+                                                 noise_sigma=args.noise_sigma,
+                                                 depths=None if depth_tensor is None else depth_tensor[chosen],
+                                                 transfer=transfer)
             loss = arch.loss(network(normalise(batch_images, arch.normalisation)), batch_labels)
             optimiser.zero_grad()
             loss.backward()
@@ -228,7 +260,13 @@ def main(argv):
     started = time.time()
     train_images, train_labels = load_all(training, args.size, args.labels, args.every)
     log(f"{len(train_images)} training images from {len(training)} sequences, {args.threads} threads")
-    losses = train(network, arch, train_images, train_labels, args, log)
+    depths = None
+    if args.water_veil:
+        per_sequence = [load_depths(folder, args.size, args.every) for folder in training]
+        if any(d is None for d in per_sequence):
+            raise SystemExit("--water-veil needs the depth/ folder of every training sequence")
+        depths = np.concatenate(per_sequence)
+    losses = train(network, arch, train_images, train_labels, args, log, depths)
     training_seconds = time.time() - started
 
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
@@ -283,8 +321,10 @@ def main(argv):
             "schedule": (f"linear from 0 over {args.warmup_epochs:g} epochs, then cosine to 0"
                          if args.warmup_epochs else "cosine to 0 over all steps"),
             "weight_decay": args.weight_decay,
-            "augmentation": "h-flip" + (", v-flip" if args.vertical_flip else "") +
-                            ", brightness/contrast/saturation x[0.8, 1.2], Gaussian noise sigma U[0, 6]",
+            "augmentation": ", ".join(["h-flip"] + (["v-flip"] if args.vertical_flip else []) +
+                                      transfer_options(args).describe() +
+                                      [f"brightness/contrast/saturation x[{1 - args.jitter:g}, {1 + args.jitter:g}]",
+                                       f"Gaussian noise sigma U[0, {args.noise_sigma:g}]"]),
             "encoder_init": ("every parameter from init_from" if init_origin else
                              args.vgg16_checkpoint or "random (no ImageNet weights: trained from scratch)"),
             **({} if init_origin is None else {"init_from": init_origin}),
