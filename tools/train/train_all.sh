@@ -35,6 +35,7 @@ epochs_driving=12
 epochs_underwater=32
 epochs_underwater_third=24
 epochs_underwater_fourth=12
+epochs_underwater_fifth=12
 quick=no
 usage="usage: $0 [--synth PATH] [--data DIR] [--models DIR] [--only endoscope|driving|underwater] [--folds-all] [--folds-fcn8s] [--quick]"
 while [ $# -gt 0 ]; do
@@ -47,7 +48,7 @@ while [ $# -gt 0 ]; do
       shift 2 ;;
     --folds-all) folds_all=yes; shift ;;
     --folds-fcn8s) folds_fcn8s=yes; shift ;;
-    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; epochs_underwater_third=1; epochs_underwater_fourth=1; shift ;;
+    --quick) quick=yes; frames=8; epochs_endoscope=1; epochs_driving=1; epochs_underwater=1; epochs_underwater_third=1; epochs_underwater_fourth=1; epochs_underwater_fifth=1; shift ;;
     *) echo "$usage" >&2; exit 2 ;;
   esac
 done
@@ -69,7 +70,8 @@ start=$(date +%s)
 # of 40 frames (4-fold cross-validation by sequence; fold 0's sequences validate) with different seeds and
 # moving-object shares, and 2 held-out sequences with seeds used nowhere else. The underwater FCN8s
 # generalised better from more training sequences (the 8 shares repeated, new seeds): it is trained on the
-# first 24, then trained on from those weights on the first 36, then on the first 48, then on all 72, see
+# first 24, then trained on from those weights on the first 36, then on the first 48, then on all 72, and
+# last (the shipped fifth stage) on 48 domain-randomised real-look sequences with transfer augmentations, see
 # docs/training.md. Its training seeds skip the held-out ones (351, 352).
 train_fractions="0.10 0.15 0.20 0.25 0.30 0.35 0.40 0.45"
 test_fractions="0.30 0.20"
@@ -109,6 +111,20 @@ for world in $worlds; do
   done
   wait
 done
+# The underwater network's last stage trains on domain-randomised renders: the real look with every
+# effect's strength drawn per sequence from its seed (tools/train/underwater_looks.py), seeds 401-448.
+underwater_looks_first=401
+underwater_looks_count=48
+if wants underwater; then
+  i=0
+  while [ $i -lt $underwater_looks_count ]; do
+    seed=$((underwater_looks_first + i))
+    nice -n 10 "$synth" --world underwater --seed $seed --frames $frames --width 320 --height 256 \
+      $($python "$root/tools/train/underwater_looks.py" $seed) --out "$data/underwater/dr$seed" \
+      > "$data/logs/render_underwater_looks$seed.log" 2>&1 || echo "underwater looks seed $seed" >> "$data/logs/render_failures"
+    i=$((i + 1))
+  done
+fi
 if [ -f "$data/logs/render_failures" ]; then
   echo "$0: rendering failed for: $(cat "$data/logs/render_failures") (logs in $data/logs)" >&2
   exit 1
@@ -171,6 +187,20 @@ underwater_stages() {  # out first-stage-out second-stage-out third-stage-out [m
   underwater "$fourth_stage" "$(training_sequences underwater)" $epochs_underwater_fourth 2e-5 --warmup-epochs 1 \
     --init-from "$third_stage.onnx" --threads "${MASKSLAM_TRAIN_THREADS:-2}" "$@"
 }
+# Fifth stage (shipped): from the fourth stage's weights on the 48 domain-randomised sequences, every second
+# frame, with the transfer augmentations of docs/training.md ("The shipped models"), on one thread.
+underwater_looks_folders() {
+  i=0
+  while [ $i -lt $underwater_looks_count ]; do echo "$data/underwater/dr$((underwater_looks_first + i))"; i=$((i + 1)); done
+}
+underwater_transfer() {  # out fourth-stage-out
+  $train --arch fcn8s --width 0.1875 --size 320x256 --labels binary --dropout 0 --epochs $epochs_underwater_fifth \
+    --lr 5e-5 --warmup-epochs 1 --init-from "$2.onnx" --train $(underwater_looks_folders) --fold -1 --every 2 \
+    --water-veil 0.8 --open-water 0.8 --hue-jitter 10 --colour-cast 0.15 --crop-zoom 2 --blur 0.3 --jpeg 0.3 --jitter 0.3 \
+    --test $(held_out_folders underwater) --threads 1 \
+    --data-recipe "maskslam-synth --world underwater --width 320 --height 256 --frames $frames: training seeds $underwater_looks_first..$((underwater_looks_first + underwater_looks_count - 1)) with the flags tools/train/underwater_looks.py prints for each seed; held-out seeds 351, 352 (clean look) with $test_fractions (all rendered by tools/train/train_all.sh)" \
+    --out "$1"
+}
 # Folds 1-3: each shipped command (same data, width, input, epochs, optimiser, seed) with --fold k.
 endoscope_folds() {
   for fold in 1 2 3; do endoscope ternausnet16 "$data/folds/endoscope_ternausnet16_small_fold$fold" --fold $fold; done
@@ -196,8 +226,9 @@ first_lane() {
 }
 second_lane() {
   if wants underwater; then
-    underwater_stages "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_24seq" "$data/underwater_fcn8s_36seq" \
+    underwater_stages "$data/underwater_fcn8s_72seq" "$data/underwater_fcn8s_24seq" "$data/underwater_fcn8s_36seq" \
       "$data/underwater_fcn8s_48seq"
+    underwater_transfer "$models/underwater_fcn8s_small" "$data/underwater_fcn8s_72seq"
   fi
   if wants underwater && [ $folds_fcn8s = yes ]; then underwater_folds; fi
 }
@@ -220,11 +251,12 @@ fi
 if wants driving; then shipped="$shipped $models/driving_icnet_small.json"; fi
 if wants underwater; then shipped="$shipped $models/underwater_fcn8s_small.json"; fi
 $python "$root/tools/train/parity.py" $shipped
-cross_validate() {  # shipped model name
-  $python "$root/tools/train/cross_validation.py" "$models/$1.json" "$data/folds/$1"_fold[123].json \
+cross_validate() {  # shipped model name [fold-0 manifest, default the shipped one]
+  $python "$root/tools/train/cross_validation.py" "${2:-$models/$1.json}" "$data/folds/$1"_fold[123].json \
     --json "$data/folds/$1.json"
 }
 if wants endoscope && [ $folds_all = yes ]; then cross_validate endoscope_ternausnet16_small; fi
 if wants driving && [ $folds_all = yes ]; then cross_validate driving_icnet_small; fi
-if wants underwater && [ $folds_fcn8s = yes ]; then cross_validate underwater_fcn8s_small; fi
+# The folds are of the four clean stages; the shipped fifth stage is not cross-validated.
+if wants underwater && [ $folds_fcn8s = yes ]; then cross_validate underwater_fcn8s_small "$data/underwater_fcn8s_72seq.json"; fi
 echo "train_all.sh finished in $(( $(date +%s) - start )) s"
