@@ -42,6 +42,21 @@ def parse_size(text):
     return width, height
 
 
+# The transfer augmentations (augment.Transfer), all off by default: flag, default, help.
+TRANSFER_FLAGS = (
+    ("--water-veil", 0.0, "probability of re-veiling an image as sunlit water of a random colour from its depth "
+                          "(maskslam-synth's depth/; open water becomes the veil; default 0: off)"),
+    ("--open-water", 0.0, "share of the re-veiled images whose scene ends at a visibility cut U[0, 5] m: what lies "
+                          "beyond becomes water, labels too (default 0: off)"),
+    ("--hue-jitter", 0.0, "rotate the hue about the grey axis by U[-D, D] degrees (default 0: off)"),
+    ("--colour-cast", 0.0, "multiply each channel by exp(U[-C, C]): white-balance and grey-world shifts (default 0)"),
+    ("--scale-jitter", 1.0, "zoom by a factor in [1/S, S]: crop in, or shrink with mirrored borders (default 1: off)"),
+    ("--crop-zoom", 1.0, "crop in by a factor U[1, Z] and scale the window to the input (default 1: off)"),
+    ("--blur", 0.0, "probability of a Gaussian blur of sigma U[0.5, 2] pixels (default 0)"),
+    ("--jpeg", 0.0, "probability of a JPEG round trip at quality U[20, 90] (default 0)"),
+)
+
+
 def parse_arguments(argv):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--arch", required=True, choices=sorted(ARCHITECTURES))
@@ -65,24 +80,8 @@ def parse_arguments(argv):
                    help="brightness, contrast and saturation factors in [1 - J, 1 + J] (default 0.2)")
     p.add_argument("--noise-sigma", type=float, default=6.0,
                    help="Gaussian noise of a sigma in [0, S] grey levels (default 6)")
-    p.add_argument("--water-veil", type=float, default=0.0,
-                   help="probability of re-veiling an image as sunlit water of a random colour from its depth "
-                        "(maskslam-synth's depth/; open water becomes the veil; default 0: off)")
-    p.add_argument("--open-water", type=float, default=0.0,
-                   help="share of the re-veiled images whose scene ends at a visibility cut U[0, 5] m: what lies "
-                        "beyond becomes water, labels too (default 0: off)")
-    p.add_argument("--hue-jitter", type=float, default=0.0,
-                   help="rotate the hue about the grey axis by U[-D, D] degrees (default 0: off)")
-    p.add_argument("--colour-cast", type=float, default=0.0,
-                   help="multiply each channel by exp(U[-C, C]): white-balance and grey-world shifts (default 0)")
-    p.add_argument("--scale-jitter", type=float, default=1.0,
-                   help="zoom by a factor in [1/S, S]: crop in, or shrink with mirrored borders (default 1: off)")
-    p.add_argument("--crop-zoom", type=float, default=1.0,
-                   help="crop in by a factor U[1, Z] and scale the window to the input (default 1: off)")
-    p.add_argument("--blur", type=float, default=0.0,
-                   help="probability of a Gaussian blur of sigma U[0.5, 2] pixels (default 0)")
-    p.add_argument("--jpeg", type=float, default=0.0,
-                   help="probability of a JPEG round trip at quality U[20, 90] (default 0)")
+    for flag, default, text in TRANSFER_FLAGS:
+        p.add_argument(flag, type=float, default=default, help=text)
     p.add_argument("--vgg16-checkpoint", help="torchvision vgg16 state dict to start the encoder from")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
