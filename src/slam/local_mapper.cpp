@@ -182,6 +182,7 @@ std::vector<LocalMapper::PairMatch> LocalMapper::match_epipolar(const EpipolarPa
   // kf2's keypoints near each epipolar line come from a grid: the band is as wide as the test below lets the
   // coarsest keypoint lie off the line, plus a pixel, so the grid only skips keypoints the test would refuse.
   std::vector<Eigen::Vector2d> positions2;
+  positions2.reserve(pair.free2.size());
   double max_sigma2 = 0;
   for (const EpipolarPair::Keypoint& k2 : pair.free2) {
     positions2.push_back(k2.x * focal);

@@ -8,7 +8,7 @@
 namespace maskslam {
 
 /// 2-D points bucketed on a square grid for queries by a line's band: an epipolar search then reads the cells
-/// the band around its line crosses instead of every keypoint (a 2000-keypoint pair: about a tenth of them).
+/// the band around its line crosses instead of every keypoint.
 class BandGrid {
  public:
   /// `cell`: the side of a cell, in the points' units (finite, > 0, else InputError). A point that is not
