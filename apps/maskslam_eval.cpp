@@ -49,7 +49,7 @@ constexpr const char* kUsage = R"(usage:
       with the mask filled (ORBextractor.maskFill 1) and not, and prints per frame the keypoints of the dynamic frame the
       twin lacks and those whose descriptor differs: keypoints= missing= changed= missing_unfilled=
       changed_unfilled= n= (means per frame)
-  maskslam-eval carry DIR [--method flow|hold] [--grow PIXELS_PER_FRAME] [--ages A] [--every N]
+  maskslam-eval carry DIR [--method flow|hold] [--grow PIXELS_PER_FRAME] [--flow-scale S] [--ages A] [--every N]
       carries the mask of every Nth frame of a TUM folder with masks to the A frames after it and prints the
       IoU against those frames' own masks and the share of their masked pixels it covers, per age (summed
       over the folder): iou0= ... iouA= recall0= ... recallA= n=
@@ -293,7 +293,7 @@ int run_twin(int argc, char** argv) {
 // Micro-averaged IoU (the dataset's summed counts) of masks carried 1..A frames, per age: how well a mask
 // computed on an earlier frame stands for the current one.
 int run_carry(int argc, char** argv) {
-  const Arguments arguments = parse(argc, argv, 1, {"method", "grow", "ages", "every"});
+  const Arguments arguments = parse(argc, argv, 1, {"method", "grow", "ages", "every", "flow-scale"});
   const std::string method = arguments.option("method", {"hold", "flow"}, "flow");
   const double ages = arguments.number("ages", 10);
   const double every = arguments.number("every", 10);
@@ -302,6 +302,7 @@ int run_carry(int argc, char** argv) {
   maskslam::MaskCarrierOptions options;
   options.method = method == "hold" ? maskslam::MaskCarry::Hold : maskslam::MaskCarry::Flow;
   options.grow_per_frame = arguments.number("grow", options.grow_per_frame);
+  options.flow_scale = arguments.number("flow-scale", options.flow_scale);
   maskslam::MaskCarrier carrier(options);
   maskslam::TumSequence sequence(arguments.positional[0]);
   std::vector<maskslam::SequenceFrame> frames;

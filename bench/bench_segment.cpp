@@ -68,11 +68,12 @@ void motion(benchmark::State& state) {
   });
 }
 
-// A mask carried between two frames of a moving camera: the dense flow and the remap (no growth).
-void carry(benchmark::State& state) {
+// A mask carried between two frames of a moving camera: the dense flow (on the images scaled by
+// `flow_scale`) and the remap (no growth).
+void carry(benchmark::State& state, double flow_scale) {
   const test::MotionPair pair = test::motion_pair(size_of(state), 7, {0.12, 0.0, 0.05}, {0.0, 0.08, 0.0});
   const test::LabelledImage scene = test::endoscope_scene(size_of(state), 7, 2, true);
-  MaskCarrier carrier({MaskCarry::Flow, 0.0, 0});
+  MaskCarrier carrier({MaskCarry::Flow, 0.0, 0, flow_scale});
   run(state, [&] { return carrier.carry(scene.mask, pair.previous.image, pair.current.image, 1); });
 }
 
@@ -119,7 +120,8 @@ BENCHMARK(endoscope)->Apply(sizes_and_threads);
 BENCHMARK(underwater)->Apply(sizes_and_threads);
 BENCHMARK(dehaze)->Apply(sizes_and_threads);
 BENCHMARK(motion)->Apply(sizes_and_threads);
-BENCHMARK(carry)->Apply(sizes_and_threads);
+BENCHMARK_CAPTURE(carry, full_flow, 1.0)->Apply(sizes_and_threads);
+BENCHMARK_CAPTURE(carry, half_flow, 0.5)->Apply(sizes_and_threads);
 BENCHMARK(network<ternausnet16_options>)->Name("ternausnet16")->Apply(networks_at_sizes_and_threads);
 BENCHMARK(network<icnet>)->Name("icnet")->Apply(networks_at_sizes_and_threads);
 BENCHMARK(network<fcn8s_options>)->Name("fcn8s")->Apply(networks_at_sizes_and_threads);

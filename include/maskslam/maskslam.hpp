@@ -29,6 +29,7 @@
 #include "maskslam/geometry/two_view.hpp"
 #include "maskslam/geometry/umeyama.hpp"
 #include "maskslam/io/dataset.hpp"
+#include "maskslam/io/prefetched_sequence.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/model_files.hpp"

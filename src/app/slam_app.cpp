@@ -14,12 +14,14 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <numeric>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <span>
 #include <sstream>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "maskslam/app/policy_registry.hpp"
@@ -31,6 +33,7 @@
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/io/command_line.hpp"
 #include "maskslam/io/dataset.hpp"
+#include "maskslam/io/prefetched_sequence.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/trajectory_io.hpp"
 #include "maskslam/presets.hpp"
@@ -59,6 +62,8 @@ struct Arguments {
   bool loop_closing = true;
   bool quiet = false;
   bool strict = false;
+  bool realtime = false;
+  bool prefetch = true;
   long max_frames = -1;
   int segment_every = 1;
   std::string mask_carry = "flow";
@@ -90,11 +95,15 @@ void print_usage(const std::string& program, std::ostream& out) {
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
          "       [--segmentation sync|async] [--segmenter-delay MS] [--segment-every K [--mask-carry flow|hold]]\n"
          "       [--max-mask-age S] [--fallback-segmenter NAME]\n"
-         "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict]\n"
+         "       [--load-map FILE [--localize]] [--save-map FILE] [--max-frames N] [--strict] [--realtime] [--no-prefetch]\n"
          "       [--quiet] --out OUTDIR\n"
          "--preset picks a domain's segmenter, rejector, backend and settings (default " << program << "'s own);\n"
          "--segmenter, --rejector and --backend then override its choices.\n"
          "An unreadable frame is skipped with a warning; --strict makes it an error.\n"
+         "--realtime hands each frame over when its timestamp comes due, as a live camera would (frames read as\n"
+         "fast as the system takes them otherwise); report.json's timing counts the frames it fell behind on.\n"
+         "Frames are read ahead on a thread of their own; --no-prefetch reads each when it is tracked (per-frame\n"
+         "times without the reader beside them).\n"
          "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between;\n"
          "--segmentation async runs it on its own thread, each frame taking the newest mask carried to it.\n"
          "--segmenter-delay MS makes the segmenter take MS milliseconds a frame (to try a slow network's cost).\n"
@@ -145,6 +154,8 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
     else if (arg == "--no-loop-closing") a.loop_closing = false;
     else if (arg == "--quiet") a.quiet = true;
     else if (arg == "--strict") a.strict = true;
+    else if (arg == "--realtime") a.realtime = true;
+    else if (arg == "--no-prefetch") a.prefetch = false;
     else if (arg == "--max-frames") a.max_frames = count(arg, value(i));
     else if (arg == "--segment-every") a.segment_every = static_cast<int>(count(arg, value(i)));
     else if (arg == "--mask-carry") a.mask_carry = value(i);
@@ -264,7 +275,30 @@ struct RunRecord {
   std::size_t loaded_keyframes = 0;
   std::size_t loaded_points = 0;
   bool map_saved = false;
+  /// Wall clock: the program's start, the first frame handed to the System, the loop's end and how long
+  /// finish() (the global bundle adjustment) took; report.json's timing.
+  std::chrono::steady_clock::time_point program_start;
+  std::chrono::steady_clock::time_point frames_start;
+  std::chrono::steady_clock::time_point frames_end;
+  std::optional<double> finish_s;
+  /// With --realtime, each frame's lag: how long after its timestamp came due it was handed over.
+  std::vector<double> lag_s;
 };
+
+double seconds_between(std::chrono::steady_clock::time_point from, std::chrono::steady_clock::time_point to) {
+  return std::chrono::duration<double>(to - from).count();
+}
+
+// --realtime: waits until the frame's timestamp, counted from the first frame's, comes due (in slices, so
+// that a stop signal during a long gap is seen) and records how late it is handed over.
+void wait_until_due(RunRecord& record, double since_first_s) {
+  const auto due = record.frames_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(since_first_s));
+  while (!g_stop_signal && std::chrono::steady_clock::now() < due) {
+    std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(100)));
+  }
+  if (!g_stop_signal) record.lag_s.push_back(std::max(0.0, seconds_between(due, std::chrono::steady_clock::now())));
+}
 
 // The next frame the dataset can give. Without --strict an unreadable frame is skipped with a warning (the
 // Sequence contract moves past it); --strict makes it the run's error.
@@ -427,6 +461,20 @@ void add_run_warnings(std::vector<std::string>& warnings, const SystemOptions& c
 
 using Json = nlohmann::ordered_json;
 
+// --realtime's account: a frame is late when it is handed over after the next one came due, so that a
+// live camera would have delivered a newer frame meanwhile.
+Json realtime_report(const RunRecord& record) {
+  if (record.lag_s.empty()) return nullptr;
+  std::size_t late = 0;
+  for (std::size_t i = 0; i + 1 < record.lag_s.size() && i + 1 < record.stats.size(); ++i) {
+    late += record.lag_s[i] > record.stats[i + 1].timestamp - record.stats[i].timestamp;
+  }
+  const double sum = std::accumulate(record.lag_s.begin(), record.lag_s.end(), 0.0);
+  return {{"late_frames", late},
+          {"mean_lag_s", sum / double(record.lag_s.size())},
+          {"max_lag_s", *std::max_element(record.lag_s.begin(), record.lag_s.end())}};
+}
+
 Json optional_number(const auto& value) { return value ? Json(*value) : Json(nullptr); }
 
 // report.json: the run's choices, what it tracked and mapped, its loops, timings and trajectory error.
@@ -445,6 +493,8 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
   report["backend"] = a.backend;
   report["mask_dilation"] = a.mask_dilation;
   report["deterministic"] = a.deterministic;
+  report["prefetch"] = a.prefetch;
+  report["realtime"] = a.realtime;
   report["orb_features"] = config.extractor.n_features;
   report["mask_support_radius"] = config.extractor.mask_support_radius;
   report["mask_fill"] = config.extractor.mask_fill;
@@ -507,6 +557,12 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
                             {"first_localised_frame", optional_number(slam.initialization_frame())}};
   }
   report["saved_map"] = record.map_saved ? Json(a.save_map) : Json(nullptr);
+  const double frames_s = seconds_between(record.frames_start, record.frames_end);
+  report["timing"] = {{"startup_s", seconds_between(record.program_start, record.frames_start)},
+                      {"frames_s", frames_s},
+                      {"frames_per_second", frames_s > 0 ? Json(double(stats.size()) / frames_s) : Json(nullptr)},
+                      {"finish_s", optional_number(record.finish_s)},
+                      {"realtime", realtime_report(record)}};
   report["tracking_ms_mean"] = tracking.mean_ms;
   report["tracking_ms_median"] = median_of(tracking.tracking_ms);
   const auto per_frame = [&](auto get) {
@@ -582,7 +638,8 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   std::cout << defaults.program << ": " << record.stats.size() << " frames, " << tracking.tracked << " tracked ("
             << percent_text(tracking.tracked_percent) << "), " << run.maps.back().keyframes << " keyframes, "
             << run.maps.back().points << " map points, " << loops.size() << " loops closed, mean tracking " << std::fixed
-            << std::setprecision(1) << tracking.mean_ms << " ms\n"
+            << std::setprecision(1) << tracking.mean_ms << " ms, "
+            << double(record.stats.size()) / seconds_between(record.frames_start, record.frames_end) << " frames/s\n"
             << std::defaultfloat << std::setprecision(6);
   if (error.ate) std::cout << defaults.program << ": " << error.summary << "\n";
   std::cout << defaults.program << ": outputs in " << outputs.directory().string() << "\n";
@@ -628,8 +685,14 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
 
   const bool show_progress = !a.quiet && isatty(STDERR_FILENO);
   std::optional<SequenceFrame> frame = std::move(first);
+  record.frames_start = std::chrono::steady_clock::now();
+  const double first_timestamp = frame ? frame->timestamp : 0.0;
   try {
     while (frame && (a.max_frames < 0 || long(record.stats.size()) < a.max_frames)) {
+      if (a.realtime) {
+        wait_until_due(record, frame->timestamp - first_timestamp);
+        if (g_stop_signal) break;
+      }
       const TrackResult r = slam.track(*frame);
       if (frame->T_world_camera) record.ground_truth.push_back({frame->timestamp, *frame->T_world_camera});
       record.stats.push_back({frame->timestamp, r, std::nullopt});
@@ -642,13 +705,16 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
   } catch (const std::exception& e) {
     record.error = e.what();
   }
+  record.frames_end = std::chrono::steady_clock::now();
   if (show_progress) std::fprintf(stderr, "\n");
   record.signal = g_stop_signal;
   // Stopped by a signal, the outputs are written before the global bundle adjustment too, so that a second
   // signal during it loses nothing.
   if (record.signal) write_results(a, defaults, config, slam, record, warnings, warnings.size(), outputs, false);
   try {
+    const auto finish_start = std::chrono::steady_clock::now();
     slam.finish();
+    record.finish_s = seconds_between(finish_start, std::chrono::steady_clock::now());
     record.finished = true;
   } catch (const std::exception& e) {
     if (!record.error) record.error = e.what();
@@ -669,6 +735,7 @@ int run(const Arguments& a, const SlamAppDefaults& defaults, AnySequence& sequen
 }  // namespace
 
 int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
+  const auto program_start = std::chrono::steady_clock::now();
   for (int i = 1; i < argc; ++i) {
     if (std::string_view(argv[i]) == "--help" || std::string_view(argv[i]) == "-h") {
       print_usage(defaults.program, std::cout);
@@ -715,8 +782,12 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
     // A folder of images has no clock of its own: the settings file's Camera.fps spaces its timestamps.
     DatasetOptions dataset_options;
     if (arguments.dataset.starts_with("folder:")) dataset_options.fps = settings.fps;
+    // Read ahead on a thread of its own (the frames and their order are the dataset's, so deterministic
+    // runs repeat all the same).
     AnySequence sequence = open_dataset(arguments.dataset, dataset_options);
+    if (arguments.prefetch) sequence = AnySequence(PrefetchedSequence(std::move(sequence)));
     RunRecord record;
+    record.program_start = program_start;
     std::optional<SequenceFrame> first = next_frame(sequence, arguments, defaults.program, record);
     if (!first) throw InputError("the dataset has no frames it can read", arguments.dataset);
     if (settings.camera.width == 0 || settings.camera.height == 0) {

@@ -48,6 +48,29 @@ assert len(r["corners_masked"]) == 60 and min(r["corners_masked"]) > 0
 # The only warning such a run may give is that its ATE covers under 90 % of the frames.
 assert [w for w in r["warnings"] if "covers too little" in w] == r["warnings"], r["warnings"]
 assert (len(r["warnings"]) == 1) == (r["ate_coverage_percent"] < 90), r["warnings"]
+# The wall-clock account: the frames' rate is theirs over the loop's time; no pacing without --realtime.
+t = r["timing"]
+assert t["startup_s"] >= 0 and t["frames_s"] > 0 and t["finish_s"] >= 0, t
+assert abs(t["frames_per_second"] - 60 / t["frames_s"]) < 1e-9 * t["frames_per_second"], t
+assert t["realtime"] is None, t
+PY
+grep -q "frames/s$" "$work/stdout" || fail "the summary does not give the frames' rate"
+# --realtime hands the frames over at their timestamps' pace (the world's 30 frames/s: the loop lasts at least
+# the 59 frame intervals) and changes nothing else: the deterministic run's outputs are the same.
+"$bin/endoscope-slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet --realtime \
+  --out "$work/run_realtime" > /dev/null
+for file in trajectory.txt keyframes.txt map.ply; do
+  cmp -s "$work/run/$file" "$work/run_realtime/$file" || fail "--realtime changed $file"
+done
+python3 - "$work/run_realtime/report.json" "$work/data/rgb.txt" <<'PY' || fail "report.json's realtime account"
+import json, sys
+r = json.load(open(sys.argv[1]))
+stamps = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip() and not line.startswith("#")]
+assert len(stamps) == 60
+t = r["timing"]
+assert t["frames_s"] >= stamps[-1] - stamps[0], (t, stamps[-1] - stamps[0])
+rt = t["realtime"]
+assert 0 <= rt["late_frames"] <= 59 and 0 <= rt["mean_lag_s"] <= rt["max_lag_s"], rt
 PY
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"

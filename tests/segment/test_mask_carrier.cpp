@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <string>
 
 #include "../support/small_worlds.hpp"
@@ -12,11 +13,12 @@ using namespace maskslam;
 namespace {
 
 // IoU of frame 0's ground-truth mask carried to frame `age`, against that frame's own, summed over the
-// sources 0, 10, 20, ... of a 320x240 world.
-double carried_iou(const World& world, MaskCarry method, int age) {
+// sources 0, 10, 20, ... of a 320x240 world; the flow on the images scaled by `flow_scale`.
+double carried_iou(const World& world, MaskCarry method, int age, double flow_scale = 1.0) {
   MaskCarrierOptions options;
   options.method = method;
   options.grow_per_frame = 0.0;
+  options.flow_scale = flow_scale;
   MaskCarrier carrier(options);
   ConfusionCounts counts;
   for (int source = 0; source + age < world.options().frames; source += 10) {
@@ -35,9 +37,14 @@ TEST_CASE("A mask carried by the image's flow follows the moving objects better 
     const World world = make_world(kind, test_support::small_world(25, true, 3));
     const double held = carried_iou(world, MaskCarry::Hold, 5);
     const double flowed = carried_iou(world, MaskCarry::Flow, 5);
-    INFO(kind << ": IoU five frames on, held " << held << ", carried by flow " << flowed);
+    // The default: the flow of the half-size images, read back at full size.
+    const double half = carried_iou(world, MaskCarry::Flow, 5, 0.5);
+    INFO(kind << ": IoU five frames on, held " << held << ", carried by flow " << flowed << ", by the half-size flow "
+              << half);
     CHECK(flowed > held);
     CHECK(flowed > 0.8);
+    CHECK(half > held);
+    CHECK(half > flowed - 0.03);
     CHECK(carried_iou(world, MaskCarry::Flow, 1) > flowed);
   }
 }
@@ -74,4 +81,5 @@ TEST_CASE("A carried mask grows with its age, keeps its type, and bad input is a
   CHECK_THROWS_WITH(carrier.carry(mask, image, floats, 1), Contains("the image must be CV_8UC1 or CV_8UC3"));
   CHECK_THROWS_AS(MaskCarrier({MaskCarry::Flow, -1.0, 4}), InputError);
   CHECK_THROWS_AS(MaskCarrier({MaskCarry::Flow, 1.0, 65}), InputError);
+  for (double scale : {0.05, 1.5, std::nan("")}) CHECK_THROWS_AS(MaskCarrier({MaskCarry::Flow, 1.0, 4, scale}), InputError);
 }

@@ -27,6 +27,9 @@ struct MaskCarrierOptions {
   /// Pixels the carried mask grows by per frame of age, and at most (0..64).
   double grow_per_frame = 1.0;
   int max_grow = 12;
+  /// The flow is computed on the images scaled by this (0.1..1) and read back at full size: fewer pixels
+  /// for a flow that is smooth over the mask's regions anyway.
+  double flow_scale = 0.5;
 };
 
 class MaskCarrier {
@@ -40,9 +43,16 @@ class MaskCarrier {
 
   const MaskCarrierOptions& options() const { return options_; }
 
+  // Copies would share the flow's state and buffers.
+  MaskCarrier(const MaskCarrier&) = delete;
+  MaskCarrier& operator=(const MaskCarrier&) = delete;
+  MaskCarrier(MaskCarrier&&) = default;
+  MaskCarrier& operator=(MaskCarrier&&) = default;
+
  private:
   MaskCarrierOptions options_;
   cv::Ptr<cv::DISOpticalFlow> flow_;
+  cv::Mat flow_buffer_, coarse_flow_, scaled_image_, scaled_source_;
 };
 
 }  // namespace maskslam
