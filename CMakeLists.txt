@@ -47,6 +47,8 @@ if(MASKSLAM_SANITIZE_THREAD)
   endif()
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
+  # src/parallel_for.hpp declares OpenCV's pool hand-offs to TSan, in the uninstrumented renderer too.
+  add_compile_definitions(MASKSLAM_TSAN_ANNOTATE)
 endif()
 
 # Warnings apply to our own code only; OpenCV, Eigen and Ceres arrive through imported targets, whose
@@ -92,12 +94,43 @@ if(MASKSLAM_SANITIZE)
   add_library(maskslam_sim_checked ${MASKSLAM_SIM_SOURCES})
   target_link_libraries(maskslam_sim_checked PUBLIC maskslam PRIVATE maskslam_warnings)
 endif()
+if(MASKSLAM_SANITIZE_THREAD)
+  # Likewise under ThreadSanitizer: the worlds render on the test's own thread, where TSan has nothing to find.
+  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=thread)
+endif()
 
 add_library(maskslam_app ${MASKSLAM_APP_SOURCES})
 add_library(maskslam::app ALIAS maskslam_app)
 target_link_libraries(maskslam_app PUBLIC maskslam
   PRIVATE Ceres::ceres nlohmann_json::nlohmann_json $<BUILD_INTERFACE:maskslam_warnings>)
 set_target_properties(maskslam_app PROPERTIES EXPORT_NAME app POSITION_INDEPENDENT_CODE ON)
+
+# Precompiled headers: the standard, Eigen and OpenCV headers that most translation units include are parsed
+# once per target instead of once per file. MASKSLAM_PCH=OFF checks that every file includes what it uses.
+option(MASKSLAM_PCH "Precompile the common third-party headers" ON)
+set(MASKSLAM_COMMON_HEADERS <algorithm> <array> <cmath> <cstddef> <cstdint> <functional> <limits> <map> <memory>
+    <mutex> <optional> <span> <sstream> <string> <utility> <vector> <Eigen/Core> <Eigen/Geometry>
+    <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+# The first target given OWNER compiles the headers; later calls with the same OWNER variable reuse its file,
+# which needs the same compile flags (so one owner per kind: libraries, programs, tests).
+function(maskslam_precompile target owner_var)
+  if(NOT MASKSLAM_PCH)
+    return()
+  endif()
+  get_property(owner GLOBAL PROPERTY MASKSLAM_PCH_${owner_var})
+  if(owner)
+    target_precompile_headers(${target} REUSE_FROM ${owner})
+  else()
+    target_precompile_headers(${target} PRIVATE ${MASKSLAM_COMMON_HEADERS} ${ARGN})
+    set_property(GLOBAL PROPERTY MASKSLAM_PCH_${owner_var} ${target})
+  endif()
+endfunction()
+# maskslam_sim's flags differ under the sanitizers (it renders uninstrumented), so each library has its own.
+foreach(target maskslam maskslam_sim maskslam_sim_checked maskslam_app)
+  if(TARGET ${target})
+    maskslam_precompile(${target} ${target})
+  endif()
+endforeach()
 
 install(TARGETS maskslam maskslam_sim maskslam_app EXPORT maskslamTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -127,6 +160,7 @@ function(maskslam_add_programs dir tool)
     endif()
     add_executable(${name} ${source})
     target_link_libraries(${name} PRIVATE ${ARGN} maskslam_warnings)
+    maskslam_precompile(${name} programs)
     if(tool)
       install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
     endif()
@@ -147,6 +181,7 @@ if(MASKSLAM_BUILD_BENCH)
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} ${source})
     target_link_libraries(${name} PRIVATE maskslam::maskslam maskslam::sim maskslam_warnings benchmark::benchmark_main)
+    maskslam_precompile(${name} programs)
   endforeach()
 endif()
 

@@ -31,6 +31,7 @@ foreach(dir IN LISTS test_dirs)
   endif()
   target_link_libraries(test_${area} PRIVATE maskslam::maskslam ${sim} maskslam::app maskslam_warnings
     maskslam_catch_main)
+  maskslam_precompile(test_${area} tests <catch2/catch.hpp>)
   target_compile_definitions(test_${area} PRIVATE
     MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -44,9 +45,9 @@ foreach(dir IN LISTS test_dirs)
   elseif(area STREQUAL "sim")
     set(cost 1)
   endif()
-  # Accuracy checks over whole rendered worlds, tagged [accuracy], carry the label accuracy: the sanitizer
-  # pass (scripts/test --sanitize) leaves them out, as the same code runs there in the shorter system,
-  # program, real-footage and loop tests.
+  # Accuracy checks over whole rendered worlds and the worlds' own statistics over many frames and seeds,
+  # tagged [accuracy], carry the label accuracy: the sanitizer pass (scripts/test --sanitize) leaves them out,
+  # as the same code runs there in the shorter system, program, real-footage, loop and rendering tests.
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: " TEST_SPEC "~[accuracy]"
     PROPERTIES TIMEOUT ${test_timeout} COST ${cost})
   set(tagged "")

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "maskslam/error.hpp"
+#include "../parallel_for.hpp"
 
 namespace maskslam {
 namespace {
@@ -255,11 +256,11 @@ LevelCorners unmasked_corners(const cv::Mat& level, const std::vector<OrbDetecti
   return out;
 }
 
-// Runs body(level) for every level, on cv::parallel_for_ when `parallel`.
+// Runs body(level) for every level, on OpenCV's worker pool when `parallel`.
 template <class Body>
 void for_each_level(bool parallel, std::size_t n_levels, const Body& body) {
   if (parallel) {
-    cv::parallel_for_(cv::Range(0, static_cast<int>(n_levels)), [&](const cv::Range& range) {
+    detail::parallel_for(cv::Range(0, static_cast<int>(n_levels)), [&](const cv::Range& range) {
       for (int level = range.start; level < range.end; ++level) body(static_cast<std::size_t>(level));
     });
   } else {

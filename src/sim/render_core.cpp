@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "../parallel_for.hpp"
 
 namespace maskslam::detail {
 
@@ -392,7 +393,7 @@ RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera,
   // Each row is traced left to right by one thread, so the hint a pixel gets from its left neighbour, and
   // with it the output, does not depend on the thread count.
   cv::Mat& environment = primary.environment;
-  cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& rows) {
+  parallel_for(cv::Range(0, camera.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       auto* colour = primary.image.ptr<cv::Vec3f>(y);
       auto* depth = primary.depth.ptr<float>(y);
@@ -413,7 +414,7 @@ RenderBuffers render_scene(const FrameScene& scene, const PinholeCamera& camera,
   // Supersampling reads the neighbours' first-pass ids and depths, so those are copied; each pixel's colour
   // is only read by itself and is updated in place.
   RenderBuffers out{primary.image, primary.depth.clone(), primary.instances.clone(), primary.environment};
-  cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& rows) {
+  parallel_for(cv::Range(0, camera.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       for (int x = 0; x < camera.width; ++x) {
         if (!needs_supersampling(primary, x, y)) continue;

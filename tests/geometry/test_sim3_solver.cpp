@@ -155,7 +155,7 @@ TEST_CASE("estimate_sim3 fails cleanly on too few or inconsistent matches", "[si
 // the 3D alignment measures (0.974). Free, the refinement slid it to about 77; the estimate keeps the
 // alignment's scale instead.
 TEST_CASE("estimate_sim3 keeps the 3D alignment's scale when the refinement would slide it", "[sim3_solver]") {
-  std::ifstream file(std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/sim3/driving_loop_same_view.txt");
+  std::ifstream file(MASKSLAM_SOURCE_DIR "/tests/data/sim3/driving_loop_same_view.txt");
   REQUIRE(file);
   std::string line;
   maskslam::Sim3Intrinsics camera;

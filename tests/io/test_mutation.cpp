@@ -253,7 +253,7 @@ TEST_CASE("Mutation: TUM file lists and EuRoC csv files", "[io][mutation]") {
 }
 
 TEST_CASE("Mutation: settings YAML and EuRoC sensor.yaml through cv::FileStorage", "[io][mutation]") {
-  const std::string settings = file_text(std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/settings/orbslam3_TUM1.yaml");
+  const std::string settings = file_text(MASKSLAM_SOURCE_DIR "/tests/data/settings/orbslam3_TUM1.yaml");
   REQUIRE(settings.size() > 1000);
   const int settings_ok = fuzz_format(settings, 7, [](const std::string& text) {
     const CameraSettings s = read_settings_from_string(text, "TUM1.yaml");

@@ -9,7 +9,7 @@ using namespace maskslam;
 
 namespace {
 
-std::string fixture(const std::string& name) { return std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/settings/" + name; }
+std::string fixture(const std::string& name) { return std::string(MASKSLAM_SOURCE_DIR "/tests/data/settings/") + name; }
 
 const std::string kMinimal =
     "%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 510.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n";

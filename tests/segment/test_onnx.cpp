@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string model(const std::string& name) {
-  return std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/models/" + name + ".onnx";
+  return std::string(MASKSLAM_SOURCE_DIR "/tests/data/models/") + name + ".onnx";
 }
 
 OnnxSegmenter::Options logit_options(const std::string& name, InputNormalisation normalisation) {

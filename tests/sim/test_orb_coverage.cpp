@@ -8,7 +8,7 @@ using namespace maskslam;
 
 // The static background must carry enough well-spread corners for an ORB-SLAM-style tracker at 640x480,
 // with the default 30 % of the image on moving objects.
-TEST_CASE("ORB finds at least 800 keypoints on the static part of every world", "[sim]") {
+TEST_CASE("ORB finds at least 800 keypoints on the static part of every world", "[sim][accuracy]") {
   const cv::Ptr<cv::ORB> orb = cv::ORB::create(1000, 1.2f, 8);
   for (const std::string& name : testing::world_names()) {
     const World world = make_world(name, testing::small_options(640, 480, 300));
@@ -31,7 +31,7 @@ TEST_CASE("ORB finds at least 800 keypoints on the static part of every world", 
 
 // The moving objects must mislead a tracker that does not mask them, as real instruments, cars and fish
 // do: they carry at least their share of the strongest ORB corners of the whole image.
-TEST_CASE("moving objects carry at least their area's share of ORB keypoints", "[sim]") {
+TEST_CASE("moving objects carry at least their area's share of ORB keypoints", "[sim][accuracy]") {
   const cv::Ptr<cv::ORB> orb = cv::ORB::create(1000, 1.2f, 8);
   for (const std::string& name : testing::world_names()) {
     const RenderedFrame rendered = make_world(name, testing::small_options(640, 480, 300)).render(150);

@@ -8,7 +8,7 @@
 
 using namespace maskslam;
 
-TEST_CASE("the requested dynamic fraction is met within 5 points in every frame", "[sim]") {
+TEST_CASE("the requested dynamic fraction is met within 5 points in every frame", "[sim][accuracy]") {
   for (const std::string& name : testing::world_names()) {
     for (const double target : {0.15, 0.3}) {
       WorldOptions options = testing::small_options(320, 240, 300);
@@ -25,7 +25,7 @@ TEST_CASE("the requested dynamic fraction is met within 5 points in every frame"
 
 // Fish swim in schools that keep some of them in view, so the underwater target holds over a whole
 // 600-frame sequence, for any seed (seed 1 once fell to 19 % around frame 500).
-TEST_CASE("underwater: 30 % moving content in every frame of a long sequence, for several seeds", "[sim]") {
+TEST_CASE("underwater: 30 % moving content in every frame of a long sequence, for several seeds", "[sim][accuracy]") {
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     WorldOptions options = testing::small_options(160, 120, 600);
     options.seed = seed;
@@ -38,7 +38,7 @@ TEST_CASE("underwater: 30 % moving content in every frame of a long sequence, fo
   }
 }
 
-TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[sim]") {
+TEST_CASE("camera paths translate smoothly, and a loop returns to its start", "[sim][accuracy]") {
   for (const std::string& name : testing::world_names()) {
     for (const CameraPath path : {CameraPath::Open, CameraPath::Loop}) {
       WorldOptions options = testing::small_options(64, 48, 600);

@@ -204,67 +204,67 @@ const Circuit& circuit() {
 
 TEST_CASE("Loop closing: driving the circuit again, the camera finds its start and the drift is taken out",
           "[system][loop]") {
-  // Two sections of one case, so that one process renders the circuit for both (rendering costs as much as
-  // tracking, and several times more under the sanitizers).
-  SECTION("deterministic") {
-    // A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse
-    // solves that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as
-    // the SLAM programs' --deterministic holds it.
-    const Circuit& lap = circuit();
-    const int opencv_threads = cv::getNumThreads();
-    cv::setNumThreads(1);
-    const std::size_t threads_before = maskslam::test_support::process_threads().value_or(0);
-    const LoopRun closed = lap.drive(true, true);
-    // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
-    CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
-    cv::setNumThreads(opencv_threads);
-    const double closed_rmse = ate_rmse(closed);
-    const double keyframe_rmse = compute_ate(closed.ground_truth, closed.keyframes).error.rmse;
-    INFO("ATE " << closed_rmse << " (keyframes " << keyframe_rmse << "), one lap " << lap.lap_length());
-    REQUIRE(closed.loops.size() == 1);
-    const LoopClosure& loop = closed.loops[0];
-    INFO("loop: keyframe " << loop.current << " at " << loop.current_timestamp << " s with " << loop.loop << ", "
-                           << loop.sim3_inliers << " Sim3 inliers, scale " << loop.S_current_loop.scale()
-                           << ", map locked " << loop.locked_ms << " ms, graph solved in " << loop.graph_ms << " ms");
-    // The old place is the start (a keyframe of the first lap's first 40 frames, about 4 frames a keyframe),
-    // found once the camera comes round to it, in images that never were before.
-    CHECK(loop.loop <= 10);
-    CHECK(loop.current_timestamp >= lap.start_in_view());
-    CHECK(loop.sim3_inliers >= 20);
+  // A deterministic run stays on this thread, its loop's pose graph and global BA included (the sparse
+  // solves that SuiteSparse's CHOLMOD would give an OpenMP team); OpenCV's pool is held at one thread as
+  // the SLAM programs' --deterministic holds it.
+  const Circuit& lap = circuit();
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const std::size_t threads_before = maskslam::test_support::process_threads().value_or(0);
+  const LoopRun closed = lap.drive(true, true);
+  // At most as many: OpenCV's pool may retire the worker rendering started, but nothing may start one.
+  CHECK(maskslam::test_support::process_threads().value_or(0) <= threads_before);
+  cv::setNumThreads(opencv_threads);
+  const double closed_rmse = ate_rmse(closed);
+  const double keyframe_rmse = compute_ate(closed.ground_truth, closed.keyframes).error.rmse;
+  INFO("ATE " << closed_rmse << " (keyframes " << keyframe_rmse << "), one lap " << lap.lap_length());
+  REQUIRE(closed.loops.size() == 1);
+  const LoopClosure& loop = closed.loops[0];
+  INFO("loop: keyframe " << loop.current << " at " << loop.current_timestamp << " s with " << loop.loop << ", "
+                         << loop.sim3_inliers << " Sim3 inliers, scale " << loop.S_current_loop.scale()
+                         << ", map locked " << loop.locked_ms << " ms, graph solved in " << loop.graph_ms << " ms");
+  // The old place is the start (a keyframe of the first lap's first 40 frames, about 4 frames a keyframe),
+  // found once the camera comes round to it, in images that never were before.
+  CHECK(loop.loop <= 10);
+  CHECK(loop.current_timestamp >= lap.start_in_view());
+  CHECK(loop.sim3_inliers >= 20);
+  CHECK(loop.global_ba);
+  CHECK(loop.graph_final_cost < loop.graph_initial_cost);
+  CHECK(closed.graph_solves == 1);
+  CHECK(closed.graph_solves_with_map_free == 1);
+  CHECK(closed.tracked_after_init == closed.frames_after_init);
+  CHECK(closed_rmse < 0.01 * lap.lap_length());
+  // Frames are stored as offsets from their reference keyframes, so they must take the change of scale
+  // around those keyframes with them, and a frame that became a keyframe must follow that keyframe. Frames
+  // measured 1.05-1.08x the keyframes on this circuit; frames that kept the old scale had 1.68x.
+  CHECK(closed_rmse < 1.10 * keyframe_rmse);
+}
+
+// A case of its own, so that the ThreadSanitizer pass (scripts/test --thread) runs it without the deterministic
+// run above, at the price of rendering the circuit in a second process.
+TEST_CASE("Loop closing, threaded: the loop closes while tracking goes on, and its global BA is merged",
+          "[system][loop][threads]") {
+  // The default: the mapper and the loop closer on their own thread, the essential graph solved with the
+  // map released and the global bundle adjustment in the background, merged by finish() at the latest.
+  // Runs do not repeat, so the checks are what holds however the threads are scheduled.
+  const Circuit& lap = circuit();
+  const LoopRun threaded = lap.drive(true, false);
+  INFO("threaded ATE " << ate_rmse(threaded) << " with " << threaded.loops.size() << " loops, "
+                       << threaded.tracked_after_init << " of " << threaded.frames_after_init << " frames tracked, "
+                       << threaded.second_lap_tracked << " of the second lap's " << Circuit::kSecondLap
+                       << ", longest track() " << threaded.longest_track_ms << " ms");
+  for (const LoopClosure& loop : threaded.loops) {
+    INFO("loop " << loop.current << " at " << loop.current_timestamp << " s with " << loop.loop
+                 << ": map locked " << loop.locked_ms << " ms, graph solved in " << loop.graph_ms << " ms");
     CHECK(loop.global_ba);
-    CHECK(loop.graph_final_cost < loop.graph_initial_cost);
-    CHECK(closed.graph_solves == 1);
-    CHECK(closed.graph_solves_with_map_free == 1);
-    CHECK(closed.tracked_after_init == closed.frames_after_init);
-    CHECK(closed_rmse < 0.01 * lap.lap_length());
-    // Frames are stored as offsets from their reference keyframes, so they must take the change of scale
-    // around those keyframes with them, and a frame that became a keyframe must follow that keyframe. Frames
-    // measured 1.05-1.08x the keyframes on this circuit; frames that kept the old scale had 1.68x.
-    CHECK(closed_rmse < 1.10 * keyframe_rmse);
   }
-  SECTION("threaded: the loop closes while tracking goes on, and its global BA is merged") {
-    // The default: the mapper and the loop closer on their own thread, the essential graph solved with the
-    // map released and the global bundle adjustment in the background, merged by finish() at the latest.
-    // Runs do not repeat, so the checks are what holds however the threads are scheduled.
-    const Circuit& lap = circuit();
-    const LoopRun threaded = lap.drive(true, false);
-    INFO("threaded ATE " << ate_rmse(threaded) << " with " << threaded.loops.size() << " loops, "
-                         << threaded.tracked_after_init << " of " << threaded.frames_after_init << " frames tracked, "
-                         << threaded.second_lap_tracked << " of the second lap's " << Circuit::kSecondLap
-                         << ", longest track() " << threaded.longest_track_ms << " ms");
-    for (const LoopClosure& loop : threaded.loops) {
-      INFO("loop " << loop.current << " at " << loop.current_timestamp << " s with " << loop.loop
-                   << ": map locked " << loop.locked_ms << " ms, graph solved in " << loop.graph_ms << " ms");
-      CHECK(loop.global_ba);
-    }
-    REQUIRE(threaded.loops.size() >= 1);
-    CHECK(threaded.loops[0].loop <= 10);
-    CHECK(threaded.loops[0].current_timestamp >= lap.start_in_view());
-    CHECK(threaded.graph_solves_with_map_free == threaded.graph_solves);
-    // Release tracked 40 of 40; a CI-like ASan run lost one frame of the fresh lap (longest track() 313 ms).
-    CHECK(threaded.second_lap_tracked >= Circuit::kSecondLap - 4);
-    CHECK(ate_rmse(threaded) < 0.01 * lap.lap_length());
-  }
+  REQUIRE(threaded.loops.size() >= 1);
+  CHECK(threaded.loops[0].loop <= 10);
+  CHECK(threaded.loops[0].current_timestamp >= lap.start_in_view());
+  CHECK(threaded.graph_solves_with_map_free == threaded.graph_solves);
+  // Release tracked 40 of 40; a CI-like ASan run lost one frame of the fresh lap (longest track() 313 ms).
+  CHECK(threaded.second_lap_tracked >= Circuit::kSecondLap - 4);
+  CHECK(ate_rmse(threaded) < 0.01 * lap.lap_length());
 }
 
 TEST_CASE("Loop closing takes out the drift that the same run without it keeps", "[system][loop][accuracy]") {

@@ -52,10 +52,16 @@ void write_bytes(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
 }
 
+// A field overwritten in place. string::replace rather than memcpy into data(): GCC 12 cannot rule out the
+// short-string buffer there and reports -Warray-bounds once the tests are built with a precompiled header.
+template <typename T>
+void put(std::string& bytes, std::size_t at, const T& value) {
+  bytes.replace(at, sizeof value, reinterpret_cast<const char*>(&value), sizeof value);
+}
+
 // The payload changed and the checksum made to fit, so that the check behind the checksum is reached.
 std::string with_checksum(std::string bytes) {
-  const std::uint64_t sum = fnv1a64(std::string_view(bytes).substr(kHeader));
-  std::memcpy(bytes.data() + 20, &sum, sizeof sum);
+  put(bytes, 20, fnv1a64(std::string_view(bytes).substr(kHeader)));
   return bytes;
 }
 
@@ -229,7 +235,7 @@ TEST_CASE("A bad map file is refused with InputError naming it and the problem, 
   // The saved payload cut short, with its header and checksum made to fit.
   std::string cut = good.substr(0, good.size() - 100);
   const std::uint64_t size = cut.size() - kHeader;
-  std::memcpy(cut.data() + 12, &size, sizeof size);
+  put(cut, 12, size);
   refused(with_checksum(cut), "truncated", world.camera());
 
   SECTION("another vocabulary") {
@@ -264,7 +270,7 @@ TEST_CASE("A bad map file is refused with InputError naming it and the problem, 
     std::string dangling = good;
     const std::size_t field = kHeader + 80 + 12 + 8 + 8 + 4 + 82 + 4 + 47;
     const std::uint32_t missing = 0xfffffff0u;
-    std::memcpy(dangling.data() + field, &missing, 4);
+    put(dangling, field, missing);
     refused(with_checksum(dangling), "observes point 4294967280, which does not exist", world.camera());
   }
   SECTION("a map is loaded before the first frame only") {
@@ -296,7 +302,7 @@ TEST_CASE("Mutated map files load as a consistent map or throw InputError, nothi
         case 0: bytes[at] = char(bytes[at] ^ (1 << pick(8))); break;
         case 1: {
           const std::uint32_t huge = std::uint32_t(0xffffffffu >> pick(16));
-          if (at + 4 <= bytes.size()) std::memcpy(bytes.data() + at, &huge, 4);
+          if (at + 4 <= bytes.size()) put(bytes, at, huge);
           break;
         }
         case 2: bytes.erase(at, std::min<std::size_t>(1 + pick(64), bytes.size() - at)); break;
@@ -304,7 +310,7 @@ TEST_CASE("Mutated map files load as a consistent map or throw InputError, nothi
       }
     }
     const std::uint64_t size = bytes.size() - kHeader;
-    std::memcpy(bytes.data() + 12, &size, sizeof size);
+    put(bytes, 12, size);
     Map map(1.2, 8, &vocabulary);
     try {
       decode_map(with_checksum(bytes), map, &world.camera(), "mutant");

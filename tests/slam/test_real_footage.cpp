@@ -27,7 +27,7 @@ struct RealRun {
 };
 
 RealRun run_real(const std::string& name) {
-  const std::string folder = std::string(MASKSLAM_SOURCE_DIR) + "/tests/data/real/" + name;
+  const std::string folder = std::string(MASKSLAM_SOURCE_DIR "/tests/data/real/") + name;
   const CameraSettings settings = read_settings(folder + "/camera.yaml");
   SystemOptions config = apply_settings(settings, {});
   config.deterministic = true;
