@@ -88,15 +88,16 @@ target_link_libraries(maskslam_sim PUBLIC maskslam PRIVATE $<BUILD_INTERFACE:mas
 set_target_properties(maskslam_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
 if(MASKSLAM_SANITIZE)
   # The worlds are the other tests' data: rendered instrumented they took most of the sanitizer pass (300 of
-  # the loop test's 430 s). So the library the tests and programs link renders uninstrumented, and test_sim
-  # checks the renderer in an instrumented copy of its own.
-  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=address,undefined)
+  # the loop test's 430 s). So the library the tests and programs link renders uninstrumented, and at -O3
+  # (at the build's -O1 a 60-frame world took 8.1 s against 3.6 s), and test_sim checks the renderer in an
+  # instrumented copy of its own.
+  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=address,undefined -O3)
   add_library(maskslam_sim_checked ${MASKSLAM_SIM_SOURCES})
   target_link_libraries(maskslam_sim_checked PUBLIC maskslam PRIVATE maskslam_warnings)
 endif()
 if(MASKSLAM_SANITIZE_THREAD)
   # Likewise under ThreadSanitizer: the worlds render on the test's own thread, where TSan has nothing to find.
-  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=thread)
+  target_compile_options(maskslam_sim PRIVATE -fno-sanitize=thread -O3)
 endif()
 
 add_library(maskslam_app ${MASKSLAM_APP_SOURCES})

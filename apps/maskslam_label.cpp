@@ -1,7 +1,8 @@
 // maskslam-label: writes one mask per image (255 = reject) for hand correction, the way the underwater seed
 // bootstrapped its dataset.
 //
-//   maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE] --out DIR IMAGES...
+//   maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE] [--segmentation-size WxH]
+//                  --out DIR IMAGES...
 //
 // DIR/NAME.png is the mask of IMAGES/NAME.EXT. `motion` compares consecutive images in the order given,
 // so the first mask of a motion run is empty. The network methods use models/ (segment/network_presets.hpp)
@@ -18,6 +19,7 @@
 
 #include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
+#include "maskslam/io/command_line.hpp"
 
 namespace {
 
@@ -25,14 +27,16 @@ namespace fs = std::filesystem;
 
 constexpr const char* kUsage =
     "usage: maskslam-label --method endoscope|motion|underwater|ternausnet|icnet|fcn8s [--model FILE]\n"
-    "                      --out DIR IMAGES...\n"
+    "                      [--segmentation-size WxH] --out DIR IMAGES...\n"
     "Writes DIR/NAME.png (CV_8UC1, 255 = reject) for every IMAGES/NAME.EXT. motion uses the images in the\n"
     "order given, as consecutive frames. ternausnet, icnet and fcn8s run the shipped networks (models/, or\n"
-    "$MASKSLAM_MODEL_DIR), or the ONNX file given by --model.\n";
+    "$MASKSLAM_MODEL_DIR), or the ONNX file given by --model, at their manifest's input size or at\n"
+    "--segmentation-size.\n";
 
 struct Arguments {
   std::string method;
   std::string model;
+  cv::Size segmentation_size;
   fs::path out;
   std::vector<fs::path> images;
 };
@@ -45,13 +49,15 @@ Arguments parse(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       std::exit(0);
     }
-    if (argument == "--method" || argument == "--model" || argument == "--out") {
+    if (argument == "--method" || argument == "--model" || argument == "--segmentation-size" || argument == "--out") {
       if (i + 1 == argc) throw maskslam::InputError(argument + " needs a value");
       const std::string value = argv[++i];
       if (argument == "--method") {
         arguments.method = value;
       } else if (argument == "--model") {
         arguments.model = value;
+      } else if (argument == "--segmentation-size") {
+        arguments.segmentation_size = maskslam::parse_size(argument, value, 16, 4096);
       } else {
         arguments.out = value;
       }
@@ -68,16 +74,16 @@ Arguments parse(int argc, char** argv) {
 }
 
 // The registry's segmenters but the two with nothing to label: none (all static) and gt (needs the masks).
-maskslam::AnySegmenter make_segmenter(const std::string& method, const std::string& model) {
+maskslam::AnySegmenter make_segmenter(const std::string& method, const std::string& model, cv::Size network_input) {
   if (method == "none" || method == "gt") {
     throw maskslam::InputError("--method " + method + " has nothing to label (expected endoscope, motion, underwater, "
                                "ternausnet, icnet or fcn8s)");
   }
-  return maskslam::make_segmenter(method, model);
+  return maskslam::make_segmenter(method, model, network_input);
 }
 
 int run(const Arguments& arguments) {
-  maskslam::AnySegmenter segmenter = make_segmenter(arguments.method, arguments.model);
+  maskslam::AnySegmenter segmenter = make_segmenter(arguments.method, arguments.model, arguments.segmentation_size);
   std::set<fs::path> outputs;
   for (const fs::path& image : arguments.images) {
     const fs::path output = arguments.out / image.filename().replace_extension(".png");

@@ -45,17 +45,21 @@ std::string joined(std::span<const std::string_view> names, std::string_view sep
 
 bool is_network_segmenter(std::string_view name) { return name == "ternausnet" || name == "icnet" || name == "fcn8s"; }
 
-AnySegmenter make_segmenter(std::string_view name, const std::string& model) {
+AnySegmenter make_segmenter(std::string_view name, const std::string& model, cv::Size network_input) {
   if (std::find(kSegmenters.begin(), kSegmenters.end(), name) == kSegmenters.end()) {
     unknown("segmenter", name, kSegmenters);
   }
-  if (!model.empty() && !is_network_segmenter(name)) {
-    throw InputError("a model file applies to the network segmenters only (ternausnet, icnet, fcn8s), not to " +
-                     std::string(name));
+  if ((!model.empty() || network_input != cv::Size()) && !is_network_segmenter(name)) {
+    throw InputError(std::string(model.empty() ? "a network input size" : "a model file") +
+                     " applies to the network segmenters only (ternausnet, icnet, fcn8s), not to " + std::string(name));
   }
-  if (name == "ternausnet") return OnnxSegmenter(ternausnet16_options(model));
-  if (name == "icnet") return OnnxSegmenter(icnet_options(model));
-  if (name == "fcn8s") return OnnxSegmenter(fcn8s_options(model));
+  const auto network = [&](OnnxSegmenter::Options options) {
+    if (network_input != cv::Size()) options.input_size = network_input;
+    return OnnxSegmenter(options);
+  };
+  if (name == "ternausnet") return network(ternausnet16_options(model));
+  if (name == "icnet") return network(icnet_options(model));
+  if (name == "fcn8s") return network(fcn8s_options(model));
   if (name == "endoscope") return EndoscopeSegmenter();
   if (name == "motion") return MotionSegmenter();
   if (name == "underwater") return UnderwaterSegmenter();

@@ -69,6 +69,7 @@ struct Arguments {
   std::string mask_carry = "flow";
   bool asynchronous_segmentation = false;
   long segmenter_delay_ms = 0;
+  cv::Size segmentation_size{};
   std::string fallback_segmenter;
   std::optional<double> max_mask_age_s;
   int mask_dilation = MaskRejector::Options{}.dilation_radius;
@@ -90,7 +91,7 @@ void print_usage(const std::string& program, std::ostream& out) {
   out << "usage: " << program
       << " --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]\n"
          "       [--preset " << joined(preset_names(), "|") << "]\n"
-         "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE]\n"
+         "       [--segmenter " << joined(segmenter_names(), "|") << "] [--model FILE] [--segmentation-size WxH]\n"
          "       [--rejector " << joined(rejector_names(), "|") << "] [--mask-dilation PIXELS]\n"
          "       [--backend " << joined(backend_names(), "|") << "] [--vocabulary FILE] [--no-loop-closing] [--deterministic]\n"
          "       [--segmentation sync|async] [--segmenter-delay MS] [--segment-every K [--mask-carry flow|hold]]\n"
@@ -107,6 +108,7 @@ void print_usage(const std::string& program, std::ostream& out) {
          "--segment-every K runs the segmenter on every K-th frame and carries its mask to the frames between;\n"
          "--segmentation async runs it on its own thread, each frame taking the newest mask carried to it.\n"
          "--segmenter-delay MS makes the segmenter take MS milliseconds a frame (to try a slow network's cost).\n"
+         "--segmentation-size WxH runs a network at that input size instead of its manifest's.\n"
          "A frame whose carried mask is older than --max-mask-age S (default 0.5, 0 no bound) takes the mask of\n"
          "--fallback-segmenter (a weight-free one), or without it the carried mask grown further.\n"
          "--load-map starts from a map saved by --save-map and maps on from it; with --localize it only tracks\n"
@@ -164,6 +166,7 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
       if (mode != "sync" && mode != "async") throw UsageError("--segmentation is sync or async, got " + mode);
       a.asynchronous_segmentation = mode == "async";
     } else if (arg == "--segmenter-delay") a.segmenter_delay_ms = count(arg, value(i));
+    else if (arg == "--segmentation-size") a.segmentation_size = parse_size(arg, value(i), 16, 4096);
     else if (arg == "--fallback-segmenter") a.fallback_segmenter = value(i);
     else if (arg == "--max-mask-age") {
       a.max_mask_age_s = parse_number(arg, value(i));
@@ -196,6 +199,9 @@ Arguments parse(const SlamAppDefaults& defaults, int argc, char** argv) {
   a.backend = known(backend_names(), "backend")(backend.value_or(std::string(preset.backend)));
   if (!a.model.empty() && !is_network_segmenter(a.segmenter)) {
     throw UsageError("--model needs --segmenter ternausnet, icnet or fcn8s");
+  }
+  if (a.segmentation_size != cv::Size() && !is_network_segmenter(a.segmenter)) {
+    throw UsageError("--segmentation-size needs --segmenter ternausnet, icnet or fcn8s");
   }
   if (!a.fallback_segmenter.empty()) {
     known(segmenter_names(), "segmenter")(a.fallback_segmenter);
@@ -503,6 +509,8 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
   report["mask_carry"] = a.mask_carry;
   report["segmentation"] = a.asynchronous_segmentation ? "async" : "sync";
   report["segmenter_delay_ms"] = a.segmenter_delay_ms;
+  report["segmentation_size"] =
+      a.segmentation_size == cv::Size() ? Json(nullptr) : Json({a.segmentation_size.width, a.segmentation_size.height});
   report["max_mask_age_s"] = config.max_mask_age_s;
   report["fallback_segmenter"] = a.fallback_segmenter.empty() ? Json(nullptr) : Json(a.fallback_segmenter);
   report["frames"] = stats.size();
@@ -759,7 +767,7 @@ int run_slam_app(const SlamAppDefaults& defaults, int argc, char** argv) {
   if (arguments.deterministic) cv::setNumThreads(1);
   try {
     // The policies first: a model that does not load or a dilation out of range leaves no outputs behind.
-    AnySegmenter segmenter = make_segmenter(arguments.segmenter, arguments.model);
+    AnySegmenter segmenter = make_segmenter(arguments.segmenter, arguments.model, arguments.segmentation_size);
     if (arguments.segmenter_delay_ms > 0) {
       segmenter = AnySegmenter(
           DelayedSegmenter<AnySegmenter>(std::move(segmenter), std::chrono::milliseconds(arguments.segmenter_delay_ms)));

@@ -54,6 +54,10 @@ case_ huge_dilation 1 "dilation_radius must be in 0..64, got 1000" none -- "$sla
 case_ overflowing_dilation 2 "--mask-dilation takes a count, got 99999999999" none -- "$slam" --dataset "tum:$work/data" --mask-dilation 99999999999
 case_ missing_model 1 "/no/such/net.onnx" none -- "$slam" --dataset "tum:$work/data" --segmenter ternausnet --model /no/such/net.onnx
 case_ model_for_rules 2 "--model needs --segmenter ternausnet, icnet or fcn8s" none -- "$slam" --dataset "tum:$work/data" --model x.onnx
+case_ size_for_rules 2 "--segmentation-size needs --segmenter ternausnet, icnet or fcn8s" none -- "$slam" --dataset "tum:$work/data" --segmentation-size 640x512
+case_ size_malformed 2 "--segmentation-size: '640x' is not WIDTHxHEIGHT with each side 16..4096" none -- "$slam" --dataset "tum:$work/data" --segmenter fcn8s --segmentation-size 640x
+case_ size_huge 2 "--segmentation-size: '99999x512' is not WIDTHxHEIGHT" none -- "$slam" --dataset "tum:$work/data" --segmenter fcn8s --segmentation-size 99999x512
+case_ size_network_cannot 1 "driving_icnet_small.onnx" none -- "$slam" --dataset "tum:$work/data" --segmenter icnet --segmentation-size 640x480
 case_ no_dataset_folder 1 "no such dataset folder" none -- "$slam" --dataset tum:/nonexistent/dataset
 case_ levels 1 "ORBextractor.nLevels must be in 1..32" none -- "$slam" --dataset "tum:$work/data" --settings "$work/levels.yaml"
 case_ features 1 "ORBextractor.nFeatures must be in 1..100000" none -- "$slam" --dataset "tum:$work/data" --settings "$work/features.yaml"

@@ -6,6 +6,7 @@
 #include "maskslam/app/policy_registry.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/presets.hpp"
+#include "maskslam/segment/onnx_segmenter.hpp"
 #include "maskslam/segment/with_fallback.hpp"
 #include "maskslam/sim/synthetic_sequence.hpp"
 #include "maskslam/testing/rejector_conformance.hpp"
@@ -111,6 +112,25 @@ TEST_CASE("An unknown name or a misplaced model is refused with the names that e
         "unknown preset lunar (the presets are endoscope, driving, underwater, generic)");
   CHECK(testing::input_error_message([] { make_rejector("mask", {.dilation_radius = -1}); }).find("dilation_radius") !=
         std::string::npos);
+}
+
+TEST_CASE("A network runs at the input size it is given instead of its manifest's, where it can", "[app][registry]") {
+  AnySegmenter shipped = make_segmenter("fcn8s");
+  AnySegmenter larger = make_segmenter("fcn8s", {}, cv::Size(640, 512));
+  REQUIRE(shipped.target<OnnxSegmenter>() != nullptr);
+  REQUIRE(larger.target<OnnxSegmenter>() != nullptr);
+  // The manifest's [1, 3, 256, 320] (models/underwater_fcn8s_small.json), and the size asked for.
+  CHECK(shipped.target<OnnxSegmenter>()->network_input_size(cv::Size(640, 480)) == cv::Size(320, 256));
+  CHECK(larger.target<OnnxSegmenter>()->network_input_size(cv::Size(640, 480)) == cv::Size(640, 512));
+  const cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(90, 120, 60));
+  const cv::Mat mask = larger.segment(SegmentationInput{frame, 0.0});
+  CHECK(mask.size() == frame.size());
+  CHECK(mask.type() == CV_8UC1);
+  // A weight-free segmenter has no input size; ICNet's skip additions need both sides a multiple of 32.
+  CHECK(testing::input_error_message([] { make_segmenter("motion", {}, cv::Size(640, 480)); })
+            .find("network input size applies to the network segmenters only") != std::string::npos);
+  CHECK_THROWS_AS(make_segmenter("icnet", {}, cv::Size(640, 480)), InputError);
+  CHECK_NOTHROW(make_segmenter("icnet", {}, cv::Size(640, 512)));
 }
 
 TEST_CASE("Each preset's names make exactly the policy types it declares", "[app][registry]") {

@@ -4,6 +4,7 @@
 /// domain programs and maskslam-label. Programs hold what it makes as AnySegmenter and AnyRejector, so they
 /// instantiate RuntimeSlam<B> (presets.hpp) once per backend instead of one System per combination.
 
+#include <opencv2/core/types.hpp>
 #include <span>
 #include <string>
 #include <string_view>
@@ -28,9 +29,11 @@ bool is_network_segmenter(std::string_view name);
 
 /// The segmenter called `name` (NoSegmenter, GroundTruthMasks, EndoscopeSegmenter, MotionSegmenter,
 /// UnderwaterSegmenter, or OnnxSegmenter with segment/network_presets.hpp's options). `model` is the ONNX
-/// file of a network segmenter; empty means the shipped one. InputError for an unknown name, a model given
-/// to a weight-free segmenter, or a model OnnxSegmenter refuses.
-AnySegmenter make_segmenter(std::string_view name, const std::string& model = {});
+/// file of a network segmenter; empty means the shipped one. A non-empty `network_input` replaces the size the
+/// network's manifest gives (OnnxSegmenter::Options::input_size), so a network runs at a larger input than it
+/// ships with. InputError for an unknown name, a model or a network input given to a weight-free segmenter, or
+/// a model OnnxSegmenter refuses (among them a network that cannot run at `network_input`).
+AnySegmenter make_segmenter(std::string_view name, const std::string& model = {}, cv::Size network_input = {});
 
 /// The rejector called `name` (NoRejector, MaskRejector, EpipolarRejector, or the mask then the epipolar
 /// check); the mask stages take `mask`, the epipolar stage its defaults. InputError for an unknown name or

@@ -6,14 +6,15 @@
 ///   APP --dataset tum:DIR|kitti:DIR|euroc:DIR|folder:DIR|video:FILE [--settings camera.yaml]
 ///       [--preset endoscope|driving|underwater|generic]
 ///       [--segmenter none|gt|endoscope|motion|underwater|ternausnet|icnet|fcn8s] [--model FILE]
-///       [--rejector none|mask|epipolar|mask+epipolar]
+///       [--segmentation-size WxH] [--rejector none|mask|epipolar|mask+epipolar]
 ///       [--backend ceres|none] [--no-loop-closing] [--deterministic] [--max-frames N] [--strict] [--quiet]
 ///       --out OUTDIR
 ///
 /// The preset (presets.hpp) gives the segmenter, rejector, backend and SystemOptions; --segmenter,
 /// --rejector and --backend override its choices, and the camera settings file its config
 /// (apply_settings). ternausnet, icnet and fcn8s run the domain networks through OnnxSegmenter
-/// (segment/network_presets.hpp), from models/ unless --model names another file. The names map onto
+/// (segment/network_presets.hpp), from models/ unless --model names another file, at their manifest's input size
+/// unless --segmentation-size gives another. The names map onto
 /// policies through app/policy_registry.hpp. Outputs in OUTDIR:
 /// trajectory.txt and keyframes.txt (TUM, T_world_camera), map.ply, report.json, frames.csv (one row per frame:
 /// exact timestamp, state, tracked points, whether it made a keyframe or waited for a busy mapper to make one,

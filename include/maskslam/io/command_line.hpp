@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/core/types.hpp>
 #include <string>
 
 #include "maskslam/error.hpp"
@@ -36,6 +37,22 @@ inline int parse_integer(const std::string& flag, const std::string& value) {
     throw UsageError(flag + ": '" + value + "' is not an integer in the int range");
   }
   return static_cast<int>(number);
+}
+
+/// WIDTHxHEIGHT in pixels, each side an integer in [min_side, max_side].
+inline cv::Size parse_size(const std::string& flag, const std::string& value, int min_side, int max_side) {
+  const auto side = [&](const std::string& digits) {
+    const bool ok = !digits.empty() && digits.size() <= 6 && digits.find_first_not_of("0123456789") == std::string::npos &&
+                    std::stoi(digits) >= min_side && std::stoi(digits) <= max_side;
+    if (!ok) {
+      throw UsageError(flag + ": '" + value + "' is not WIDTHxHEIGHT with each side " + std::to_string(min_side) + ".." +
+                       std::to_string(max_side));
+    }
+    return std::stoi(digits);
+  };
+  const std::size_t x = value.find('x');
+  if (x == std::string::npos) return {side(""), 0};
+  return {side(value.substr(0, x)), side(value.substr(x + 1))};
 }
 
 }  // namespace maskslam
