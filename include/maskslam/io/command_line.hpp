@@ -41,17 +41,18 @@ inline int parse_integer(const std::string& flag, const std::string& value) {
 
 /// WIDTHxHEIGHT in pixels, each side an integer in [min_side, max_side].
 inline cv::Size parse_size(const std::string& flag, const std::string& value, int min_side, int max_side) {
+  const std::string expected = flag + ": '" + value + "' is not WIDTHxHEIGHT with each side " +
+                               std::to_string(min_side) + ".." + std::to_string(max_side);
   const auto side = [&](const std::string& digits) {
-    const bool ok = !digits.empty() && digits.size() <= 6 && digits.find_first_not_of("0123456789") == std::string::npos &&
-                    std::stoi(digits) >= min_side && std::stoi(digits) <= max_side;
-    if (!ok) {
-      throw UsageError(flag + ": '" + value + "' is not WIDTHxHEIGHT with each side " + std::to_string(min_side) + ".." +
-                       std::to_string(max_side));
+    if (digits.empty() || digits.size() > 6 || digits.find_first_not_of("0123456789") != std::string::npos) {
+      throw UsageError(expected);
     }
-    return std::stoi(digits);
+    const int n = std::stoi(digits);
+    if (n < min_side || n > max_side) throw UsageError(expected);
+    return n;
   };
   const std::size_t x = value.find('x');
-  if (x == std::string::npos) return {side(""), 0};
+  if (x == std::string::npos) throw UsageError(expected);
   return {side(value.substr(0, x)), side(value.substr(x + 1))};
 }
 
