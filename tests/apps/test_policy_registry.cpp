@@ -126,7 +126,7 @@ TEST_CASE("A network runs at the input size it is given instead of its manifest'
   const cv::Mat mask = larger.segment(SegmentationInput{frame, 0.0});
   CHECK(mask.size() == frame.size());
   CHECK(mask.type() == CV_8UC1);
-  // A weight-free segmenter has no input size; ICNet's skip additions need both sides a multiple of 32.
+  // A weight-free segmenter has no input size; ICNet's cascade adds branches whose sizes differ at 640x480.
   CHECK(testing::input_error_message([] { make_segmenter("motion", {}, cv::Size(640, 480)); })
             .find("network input size applies to the network segmenters only") != std::string::npos);
   CHECK_THROWS_AS(make_segmenter("icnet", {}, cv::Size(640, 480)), InputError);
