@@ -4,6 +4,12 @@ include(Catch)
 # Catch2 2.13's main takes ~30 s to compile, so it lives in one object library that every test program shares.
 add_library(maskslam_catch_main OBJECT catch_main.cpp)
 target_link_libraries(maskslam_catch_main PUBLIC Catch2::Catch2)
+# It runs no library code, so the sanitizer builds compile it uninstrumented, in half the time.
+if(MASKSLAM_SANITIZE)
+  target_compile_options(maskslam_catch_main PRIVATE -fno-sanitize=address,undefined)
+elseif(MASKSLAM_SANITIZE_THREAD)
+  target_compile_options(maskslam_catch_main PRIVATE -fno-sanitize=thread)
+endif()
 
 # The timeout guards against a hang. ASan and UBSan run the full-system tests about 7 times slower (the
 # masked underwater world: 56 s Release, 427 s instrumented on a loaded 2-core machine), which puts the loop
@@ -13,29 +19,62 @@ if(MASKSLAM_SANITIZE OR MASKSLAM_SANITIZE_THREAD)
   set(test_timeout 1800)
 endif()
 
-# One test program per folder (tests/geometry -> test_geometry), so adding a test file needs no CMake edit.
+# Each test program compiles as one translation unit, so that System's, Catch2's and Eigen's templates are
+# instantiated once per program instead of once per file (test_slam: 77 CPU s in 12 files, 21 s as one).
+# Helpers local to a test file therefore need names of their own within its folder.
+option(MASKSLAM_UNITY_TESTS "Compile each test program as one translation unit" ON)
+
+# The flags every test program is built with: the libraries, the shared Catch2 main, the source paths.
+function(maskslam_add_test_program name sim)
+  add_executable(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${MASKSLAM_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
+  target_link_libraries(${name} PRIVATE maskslam::maskslam ${sim} maskslam_warnings maskslam_catch_main)
+  maskslam_precompile(${name} tests <catch2/catch.hpp>)
+  target_compile_definitions(${name} PRIVATE
+    MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    MASKSLAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+endfunction()
+
+# Test files per folder, and which of them hold a case tagged TAG.
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(FILTER test_dirs EXCLUDE REGEX "/(cmake_consumer|data|compile_fail|support)$")
+function(maskslam_sources_tagged out tag)
+  set(tagged "")
+  foreach(source IN LISTS ARGN)
+    file(STRINGS ${source} hits REGEX "\\[${tag}\\]")
+    if(hits)
+      list(APPEND tagged ${source})
+    endif()
+  endforeach()
+  set(${out} ${tagged} PARENT_SCOPE)
+endfunction()
+
+if(MASKSLAM_SANITIZE_THREAD)
+  # ThreadSanitizer looks at the cases tagged [threaded], those that start threads of their own (System's
+  # mapper, loop closer and segmentation, PrefetchedSequence's reader), in one program built from the files
+  # that hold them; every other case runs in the Release and ASan passes.
+  file(GLOB_RECURSE all_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  maskslam_sources_tagged(threaded_sources threaded ${all_sources})
+  maskslam_add_test_program(test_threaded maskslam::sim ${threaded_sources})
+  catch_discover_tests(test_threaded TEST_PREFIX "threaded: " TEST_SPEC "[threaded]"
+    PROPERTIES TIMEOUT ${test_timeout})
+  return()
+endif()
+
+# One test program per folder (tests/geometry -> test_geometry), so adding a test file needs no CMake edit.
 foreach(dir IN LISTS test_dirs)
   get_filename_component(area ${dir} NAME)
-  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "cmake_consumer" OR area STREQUAL "data" OR area STREQUAL "compile_fail")
-    continue()
-  endif()
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
-  if(NOT sources)
+  if(NOT IS_DIRECTORY ${dir} OR NOT sources)
     continue()
   endif()
-  add_executable(test_${area} ${sources})
   set(sim maskslam::sim)
   if(area STREQUAL "sim" AND TARGET maskslam_sim_checked)
     set(sim maskslam_sim_checked)  # the renderer under the sanitizers (CMakeLists.txt, maskslam_sim)
   endif()
-  target_link_libraries(test_${area} PRIVATE maskslam::maskslam ${sim} maskslam::app maskslam_warnings
-    maskslam_catch_main)
-  maskslam_precompile(test_${area} tests <catch2/catch.hpp>)
-  target_compile_definitions(test_${area} PRIVATE
-    MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-    MASKSLAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  maskslam_add_test_program(test_${area} ${sim} ${sources})
+  target_link_libraries(test_${area} PRIVATE maskslam::app)
   # ctest -j starts the costliest tests first. CI's checkout has no timings from an earlier run, so the full
   # system runs (slam) and the long renders (sim) say so here; otherwise they would start last, in file order,
   # and run one at a time after everything else.
@@ -50,11 +89,7 @@ foreach(dir IN LISTS test_dirs)
   # as the same code runs there in the shorter system, program, real-footage, loop and rendering tests.
   catch_discover_tests(test_${area} TEST_PREFIX "${area}: " TEST_SPEC "~[accuracy]"
     PROPERTIES TIMEOUT ${test_timeout} COST ${cost})
-  set(tagged "")
-  foreach(source IN LISTS sources)
-    file(STRINGS ${source} accuracy_tags REGEX "\\[accuracy\\]")
-    list(APPEND tagged ${accuracy_tags})
-  endforeach()
+  maskslam_sources_tagged(tagged accuracy ${sources})
   if(tagged)
     catch_discover_tests(test_${area} TEST_PREFIX "${area}: " TEST_SPEC "[accuracy]"
       PROPERTIES TIMEOUT ${test_timeout} COST ${cost} LABELS accuracy)

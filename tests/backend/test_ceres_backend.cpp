@@ -148,7 +148,7 @@ TEST_CASE("global BA with one fixed keyframe recovers the scene up to scale", "[
 
 // SuiteSparse's CHOLMOD opens an OpenMP team of four inside a supernodal factorisation whatever Ceres'
 // num_threads says; a one-thread backend, and a deterministic System with it, must not start those threads.
-TEST_CASE("A one-thread CeresBackend solves its sparse problems on the calling thread", "[backend][ceres][threads]") {
+TEST_CASE("A one-thread CeresBackend solves its sparse problems on the calling thread", "[backend][ceres][thread_count]") {
   const auto threads = [] { return maskslam::test_support::process_threads().value_or(0); };
   const std::size_t before = threads();
   if (before == 0) WARN("no /proc/self/task here: the thread count is not checked");

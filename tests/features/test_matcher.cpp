@@ -19,7 +19,7 @@ using maskslam::OrbFeatures;
 
 namespace {
 
-const cv::Size kVga(640, 480);
+const cv::Size kImageSize(640, 480);
 
 // Two views of one texture related by a known affine warp (first -> second).
 struct WarpedPair {
@@ -29,9 +29,9 @@ struct WarpedPair {
 };
 
 WarpedPair warped_pair(const cv::Matx23d& warp) {
-  const cv::Mat image = maskslam::synthetic_texture(kVga, 11);
+  const cv::Mat image = maskslam::synthetic_texture(kImageSize, 11);
   cv::Mat moved;
-  cv::warpAffine(image, moved, warp, kVga, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128));
+  cv::warpAffine(image, moved, warp, kImageSize, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128));
   const maskslam::OrbExtractor extractor;
   return {warp, extractor.extract(image), extractor.extract(moved)};
 }
@@ -111,7 +111,7 @@ TEST_CASE("KeypointGrid finds exactly what a full scan finds", "[matcher]") {
   std::uniform_int_distribution<int> octave(0, 7);
   std::vector<cv::KeyPoint> keypoints;
   for (int i = 0; i < 600; ++i) keypoints.emplace_back(cv::Point2f(x(rng), y(rng)), 31.0f, 0.0f, 0.0f, octave(rng));
-  const KeypointGrid grid(keypoints, kVga, 16.0f);
+  const KeypointGrid grid(keypoints, kImageSize, 16.0f);
   REQUIRE(grid.size() == keypoints.size());
   for (int q = 0; q < 300; ++q) {
     const cv::Point2f center(x(rng), y(rng));
@@ -128,7 +128,7 @@ TEST_CASE("KeypointGrid finds exactly what a full scan finds", "[matcher]") {
     REQUIRE(grid.query(center, r, low, high) == expected);
   }
   CHECK_THROWS_AS(KeypointGrid(keypoints, cv::Size(0, 480)), InputError);
-  CHECK_THROWS_AS(KeypointGrid(keypoints, kVga, 0.0f), InputError);
+  CHECK_THROWS_AS(KeypointGrid(keypoints, kImageSize, 0.0f), InputError);
 }
 
 TEST_CASE("Brute-force matching recovers a known shift", "[matcher]") {
@@ -161,7 +161,7 @@ TEST_CASE("Window search matches within the radius of the expected positions", "
   const WarpedPair pair = warped_pair(cv::Matx23d(1, 0, 9.0, 0, 1, 11.0));
   std::vector<cv::Point2f> expected;
   for (const cv::KeyPoint& k : pair.first.keypoints) expected.push_back(k.pt);
-  const KeypointGrid grid(pair.second.keypoints, kVga);
+  const KeypointGrid grid(pair.second.keypoints, kImageSize);
   const std::vector<cv::DMatch> matches =
       maskslam::match_in_window(pair.first, expected, pair.second, grid, 20.0f, {.ratio = 0.9f});
   INFO("matches " << matches.size() << ", correct " << fraction_correct(pair, matches));
@@ -179,7 +179,7 @@ TEST_CASE("Window search matches within the radius of the expected positions", "
   CHECK_THROWS_AS(maskslam::match_in_window(pair.first, std::span(expected).subspan(1), pair.second, grid, 20.0f),
                   InputError);
   CHECK_THROWS_AS(maskslam::match_in_window(pair.first, expected, pair.second, grid, 0.0f), InputError);
-  const KeypointGrid partial(std::span(pair.second.keypoints).subspan(1), kVga);
+  const KeypointGrid partial(std::span(pair.second.keypoints).subspan(1), kImageSize);
   CHECK_THROWS_AS(maskslam::match_in_window(pair.first, expected, pair.second, partial, 20.0f), InputError);
 }
 
@@ -192,7 +192,7 @@ TEST_CASE("Guided search by projection finds the projected keypoints", "[matcher
     const float scale = static_cast<float>(std::pow(1.2, k.octave));
     points.push_back({apply(pair.warp, k.pt) + cv::Point2f(noise(rng), noise(rng)), k.octave, 4.0f * scale, k.angle});
   }
-  const KeypointGrid grid(pair.second.keypoints, kVga);
+  const KeypointGrid grid(pair.second.keypoints, kImageSize);
   const std::vector<cv::DMatch> matches =
       maskslam::match_by_projection(points, pair.first.descriptors, pair.second, grid, {.max_distance = 100});
   // Guided search must find at least the right matches an exhaustive search finds.

@@ -4,13 +4,14 @@
 #include <vector>
 
 #include "../support/gaussian_noise.hpp"
+#include "../support/poses.hpp"
 #include "maskslam/geometry/pnp.hpp"
 
 using maskslam::SE3d;
+using maskslam::test_support::kFocal;
+using maskslam::test_support::rotation_error_deg;
 
 namespace {
-
-constexpr double kFocal = 500.0;
 
 SE3d random_pose(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -45,8 +46,6 @@ Correspondences make_correspondences(int n, double noise_px, double outlier_frac
   }
   return c;
 }
-
-double rotation_error_deg(const SE3d& a, const SE3d& b) { return (a.inverse() * b).angle() * 180.0 / M_PI; }
 
 maskslam::PnpOptions options_px(double pixels) {
   maskslam::PnpOptions options;

@@ -3,18 +3,14 @@
 #include <random>
 #include <vector>
 
+#include "../support/poses.hpp"
 #include "maskslam/geometry/triangulation.hpp"
 
 using maskslam::SE3d;
 using maskslam::TriangulationView;
+using maskslam::test_support::pose;
 
 namespace {
-
-SE3d pose(double rx, double ry, double rz, double tx, double ty, double tz) {
-  SE3d::Tangent xi;
-  xi << tx, ty, tz, rx, ry, rz;
-  return SE3d::exp(xi);
-}
 
 Eigen::Vector2d observe(const SE3d& T_camera_world, const Eigen::Vector3d& p_world) {
   return (T_camera_world * p_world).hnormalized();

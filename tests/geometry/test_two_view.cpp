@@ -4,26 +4,23 @@
 #include <vector>
 
 #include "../support/gaussian_noise.hpp"
+#include "../support/poses.hpp"
 #include "maskslam/geometry/two_view.hpp"
 
 using maskslam::SE3d;
 using maskslam::TwoViewModel;
 using maskslam::TwoViewStatus;
+using maskslam::test_support::kFocal;
+using maskslam::test_support::pose;
+using maskslam::test_support::rotation_error_deg;
 
 namespace {
 
-constexpr double kFocal = 500.0;
 constexpr double kSigma = 1.0 / kFocal;  // one pixel
 
 // The plane n.p = d of the planar scenes, in camera-1 coordinates.
 const Eigen::Vector3d kPlaneNormal = Eigen::Vector3d(-0.3, 0.2, 1.0).normalized();
 constexpr double kPlaneDistance = 5.0;
-
-SE3d pose(double rx, double ry, double rz, double tx, double ty, double tz) {
-  SE3d::Tangent xi;
-  xi << tx, ty, tz, rx, ry, rz;
-  return SE3d::exp(xi);
-}
 
 struct Scene {
   SE3d T_2_1;
@@ -65,8 +62,6 @@ double projective_distance(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const Eigen::Matrix3d an = a / a.norm(), bn = b / b.norm();
   return std::min((an - bn).norm(), (an + bn).norm());
 }
-
-double rotation_error_deg(const SE3d& a, const SE3d& b) { return (a.inverse() * b).angle() * 180.0 / M_PI; }
 
 double direction_error_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;

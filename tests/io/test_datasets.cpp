@@ -26,11 +26,6 @@ namespace {
 // A 3-channel image whose every pixel is (value, value + 1, value + 2), so frames are told apart by value.
 cv::Mat colour(int value, cv::Size size = {8, 6}) { return cv::Mat(size, CV_8UC3, cv::Scalar(value, value + 1, value + 2)); }
 
-void write_image(const fs::path& path, const cv::Mat& image) {
-  fs::create_directories(path.parent_path());
-  REQUIRE(cv::imwrite(path.string(), image));
-}
-
 // The InputError `f` throws; its file must contain `file_part` and its line be `line` when given.
 template <class F>
 InputError error_of(F&& f) {
@@ -45,13 +40,13 @@ InputError error_of(F&& f) {
 
 fs::path make_tum(const std::string& name) {
   const fs::path dir = test::scratch_dir(name);
-  for (int i = 0; i < 3; ++i) write_image(dir / "rgb" / (std::to_string(i) + ".png"), colour(10 * i));
-  write_image(dir / "depth" / "0.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(5000)));
-  write_image(dir / "depth" / "1.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(12345)));
+  for (int i = 0; i < 3; ++i) test::write_image(dir / "rgb" / (std::to_string(i) + ".png"), colour(10 * i));
+  test::write_image(dir / "depth" / "0.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(5000)));
+  test::write_image(dir / "depth" / "1.png", cv::Mat(6, 8, CV_16UC1, cv::Scalar(12345)));
   cv::Mat mask(6, 8, CV_8UC1, cv::Scalar(0));
   mask.at<uchar>(2, 3) = 1;    // faint evidence still rejects
   mask.at<uchar>(4, 5) = 255;
-  write_image(dir / "mask" / "0.png", mask);
+  test::write_image(dir / "mask" / "0.png", mask);
   test::write_text(dir / "rgb.txt", "# color images\n# timestamp filename\n1.000 rgb/0.png\n1.033 rgb/1.png\r\n1.066 rgb/2.png\n");
   test::write_text(dir / "depth.txt", "# depth maps\n1.001 depth/0.png\n1.040 depth/1.png\n");
   test::write_text(dir / "mask.txt", "1.000 mask/0.png\n");
@@ -121,7 +116,7 @@ TEST_CASE("TumSequence: errors name the file and line", "[io][dataset]") {
 
   test::write_text(dir / "rgb.txt", "1.0 rgb/0.png\n1.1 rgb/missing.png\n1.2 rgb/text.png\n1.3 rgb/big.png\n");
   test::write_text(dir / "rgb/text.png", "not a png");
-  write_image(dir / "rgb/big.png", colour(0, {9, 6}));
+  test::write_image(dir / "rgb/big.png", colour(0, {9, 6}));
   TumSequence broken(dir.string());
   CHECK(broken.next());
   CHECK(error_of([&] { broken.next(); }).file() == (dir / "rgb/missing.png").string());
@@ -130,12 +125,12 @@ TEST_CASE("TumSequence: errors name the file and line", "[io][dataset]") {
   CHECK_FALSE(broken.next());
 
   test::write_text(dir / "rgb.txt", "1.0 rgb/0.png\n");
-  write_image(dir / "mask/0.png", cv::Mat(5, 8, CV_8UC1, cv::Scalar(0)));
+  test::write_image(dir / "mask/0.png", cv::Mat(5, 8, CV_8UC1, cv::Scalar(0)));
   TumSequence bad_mask(dir.string());
   CHECK(error_of([&] { bad_mask.next(); }).file() == (dir / "mask/0.png").string());
 
   fs::remove(dir / "mask.txt");
-  write_image(dir / "depth/0.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(7)));
+  test::write_image(dir / "depth/0.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(7)));
   TumSequence bad_depth(dir.string());
   CHECK_THAT(error_of([&] { bad_depth.next(); }).what(), Catch::Contains("16-bit"));
 
@@ -153,7 +148,7 @@ TEST_CASE("KittiSequence: times.txt and poses/NN.txt in the odometry layout", "[
   for (int i = 0; i < 3; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "%06d.png", i);
-    write_image(sequence_dir / "image_0" / name, cv::Mat(6, 8, CV_8UC1, cv::Scalar(40 * i)));
+    test::write_image(sequence_dir / "image_0" / name, cv::Mat(6, 8, CV_8UC1, cv::Scalar(40 * i)));
   }
   test::write_text(sequence_dir / "times.txt", "0.000000e+00\n1.036224e-01\n2.072448e-01\n");
   test::write_text(root / "dataset" / "poses" / "04.txt",
@@ -192,8 +187,8 @@ TEST_CASE("KittiSequence: times.txt and poses/NN.txt in the odometry layout", "[
 TEST_CASE("EurocSequence: nanoseconds, body ground truth times T_body_cam0", "[io][dataset]") {
   const fs::path dir = test::scratch_dir("euroc_ok");
   const fs::path cam0 = dir / "mav0" / "cam0";
-  write_image(cam0 / "data" / "1403636579763555584.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(1)));
-  write_image(cam0 / "data" / "1403636579813555456.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(2)));
+  test::write_image(cam0 / "data" / "1403636579763555584.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(1)));
+  test::write_image(cam0 / "data" / "1403636579813555456.png", cv::Mat(6, 8, CV_8UC1, cv::Scalar(2)));
   test::write_text(cam0 / "data.csv",
                    "#timestamp [ns],filename\r\n1403636579763555584,1403636579763555584.png\r\n"
                    "1403636579813555456,1403636579813555456.png\r\n");
@@ -261,13 +256,13 @@ TEST_CASE("EurocSequence: nanoseconds, body ground truth times T_body_cam0", "[i
 
 TEST_CASE("ImageFolderSequence: sorted names, masks by stem, timestamps from file or fps", "[io][dataset]") {
   const fs::path dir = test::scratch_dir("folder_ok");
-  write_image(dir / "images" / "f_002.png", colour(20));
-  write_image(dir / "images" / "f_000.jpg", colour(0));
-  write_image(dir / "images" / "f_001.PNG", colour(10));
+  test::write_image(dir / "images" / "f_002.png", colour(20));
+  test::write_image(dir / "images" / "f_000.jpg", colour(0));
+  test::write_image(dir / "images" / "f_001.PNG", colour(10));
   test::write_text(dir / "images" / "notes.txt", "not an image");
   cv::Mat mask(6, 8, CV_8UC1, cv::Scalar(0));
   mask.at<uchar>(1, 1) = 255;
-  for (const char* stem : {"f_000", "f_001", "f_002"}) write_image(dir / "masks" / (std::string(stem) + ".png"), mask);
+  for (const char* stem : {"f_000", "f_001", "f_002"}) test::write_image(dir / "masks" / (std::string(stem) + ".png"), mask);
 
   ImageFolderSequence by_fps((dir / "images").string(), {"", "", 20.0});
   REQUIRE(by_fps.size() == 3);
@@ -294,7 +289,7 @@ TEST_CASE("ImageFolderSequence: sorted names, masks by stem, timestamps from fil
   fs::remove(dir / "masks" / "f_001.png");
   CHECK(error_of([&] { ImageFolderSequence s((dir / "images").string(), {(dir / "masks").string(), "", 30}); })
             .file() == (dir / "images" / "f_001.PNG").string());
-  write_image(dir / "masks" / "f_002.jpg", mask);
+  test::write_image(dir / "masks" / "f_002.jpg", mask);
   CHECK_THAT(error_of([&] { ImageFolderSequence s((dir / "images").string(), {(dir / "masks").string(), "", 30}); })
                  .what(),
              Catch::Contains("share the stem"));

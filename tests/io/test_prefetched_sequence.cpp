@@ -96,7 +96,7 @@ std::vector<Outcome> read_all(S& sequence) {
 }  // namespace
 
 TEST_CASE("A prefetched sequence gives the source's frames and errors in the source's order, then its end ever after",
-          "[io][prefetch]") {
+          "[io][prefetch][threaded]") {
   const ScriptedSequence script = scripted(12, {0, 4, 5, 11});
   ScriptedSequence direct = script;
   const std::vector<Outcome> expected = read_all(direct);
@@ -117,7 +117,7 @@ TEST_CASE("A prefetched sequence gives the source's frames and errors in the sou
 }
 
 TEST_CASE("A prefetched sequence reads ahead while the caller holds a frame, no further than its depth",
-          "[io][prefetch]") {
+          "[io][prefetch][threaded]") {
   ScriptedSequence script = scripted(100);
   const std::shared_ptr<CallCount> calls = script.calls;
   PrefetchedSequence prefetched(AnySequence(std::move(script)), 3);
@@ -131,7 +131,7 @@ TEST_CASE("A prefetched sequence reads ahead while the caller holds a frame, no 
 }
 
 TEST_CASE("A prefetched sequence stops its reader when it goes, with frames unread or a read in progress",
-          "[io][prefetch]") {
+          "[io][prefetch][threaded]") {
   SECTION("an endless source, the queue full") {
     ScriptedSequence script = scripted(1 << 30);
     const std::shared_ptr<CallCount> calls = script.calls;

@@ -42,11 +42,6 @@ cv::Mat soft_mask(int seed) {
   return mask;
 }
 
-void write_image(const fs::path& path, const cv::Mat& image) {
-  fs::create_directories(path.parent_path());
-  REQUIRE(cv::imwrite(path.string(), image));
-}
-
 std::string frame_name(int index) {
   char name[16];
   std::snprintf(name, sizeof name, "%06d.png", index);
@@ -59,14 +54,14 @@ fs::path write_tum(const std::string& name) {
   std::string rgb, depth, mask;
   for (int i = 0; i < 4; ++i) {
     const std::string stamp = std::to_string(10.0 + 0.05 * i);
-    write_image(dir / "rgb" / frame_name(i), noise_image(i, CV_8UC3));
+    test::write_image(dir / "rgb" / frame_name(i), noise_image(i, CV_8UC3));
     rgb += stamp + " rgb/" + frame_name(i) + "\n";
     if (i != 2) {
-      write_image(dir / "depth" / frame_name(i), cv::Mat(kSize, CV_16UC1, cv::Scalar(5000 + 1000 * i)));
+      test::write_image(dir / "depth" / frame_name(i), cv::Mat(kSize, CV_16UC1, cv::Scalar(5000 + 1000 * i)));
       depth += stamp + " depth/" + frame_name(i) + "\n";
     }
     if (i < 2) {
-      write_image(dir / "mask" / frame_name(i), soft_mask(i));
+      test::write_image(dir / "mask" / frame_name(i), soft_mask(i));
       mask += stamp + " mask/" + frame_name(i) + "\n";
     }
   }
@@ -96,7 +91,7 @@ SequenceExpectation tum_expectation() {
 fs::path write_kitti(const std::string& name) {
   const fs::path root = test::scratch_dir(name);
   const fs::path sequence = root / "dataset" / "sequences" / "07";
-  for (int i = 0; i < 3; ++i) write_image(sequence / "image_0" / frame_name(i), noise_image(i, CV_8UC1));
+  for (int i = 0; i < 3; ++i) test::write_image(sequence / "image_0" / frame_name(i), noise_image(i, CV_8UC1));
   test::write_text(sequence / "times.txt", "0.000000e+00\n1.036200e-01\n2.072400e-01\n");
   test::write_text(root / "dataset" / "poses" / "07.txt",
                    "1.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 0.000000e+00 1.000000e+00 0.000000e+00 "
@@ -115,7 +110,7 @@ fs::path write_euroc(const std::string& name) {
   const char* const stamps[] = {"1403636579763555584", "1403636579813555456", "1403636579863555584"};
   std::string csv = "#timestamp [ns],filename\n";
   for (int i = 0; i < 3; ++i) {
-    write_image(cam0 / "data" / (std::string(stamps[i]) + ".png"), noise_image(10 + i, CV_8UC1));
+    test::write_image(cam0 / "data" / (std::string(stamps[i]) + ".png"), noise_image(10 + i, CV_8UC1));
     csv += std::string(stamps[i]) + "," + stamps[i] + ".png\n";
   }
   test::write_text(cam0 / "data.csv", csv);
@@ -137,8 +132,8 @@ fs::path write_folder(const std::string& name) {
   const fs::path dir = test::scratch_dir(name);
   for (int i = 0; i < 3; ++i) {
     const std::string stem = "frame_" + std::to_string(i);
-    write_image(dir / "images" / (stem + ".png"), noise_image(20 + i, CV_8UC1));
-    write_image(dir / "masks" / (stem + ".png"), soft_mask(i));
+    test::write_image(dir / "images" / (stem + ".png"), noise_image(20 + i, CV_8UC1));
+    test::write_image(dir / "masks" / (stem + ".png"), soft_mask(i));
   }
   test::write_text(dir / "times.txt", "0.5\n0.75\n1.125\n");
   return dir;

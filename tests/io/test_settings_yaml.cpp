@@ -15,7 +15,7 @@ const std::string kMinimal =
     "%YAML:1.0\nCamera.fx: 500.0\nCamera.fy: 510.0\nCamera.cx: 320.0\nCamera.cy: 240.0\n";
 
 // The message of the InputError `yaml` raises; it must name the file.
-std::string error_of(const std::string& yaml) {
+std::string settings_error(const std::string& yaml) {
   try {
     read_settings_from_string(yaml, "cam.yaml");
   } catch (const InputError& e) {
@@ -156,47 +156,47 @@ TEST_CASE("Settings: write_settings round trip is exact and ORB-SLAM2 readable",
 }
 
 TEST_CASE("Settings: missing or invalid keys name the key and the file", "[io][settings]") {
-  CHECK_THAT(error_of("%YAML:1.0\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx is missing"));
-  CHECK_THAT(error_of("%YAML:1.0\nCamera1.fx: 1\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"),
+  CHECK_THAT(settings_error("%YAML:1.0\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx is missing"));
+  CHECK_THAT(settings_error("%YAML:1.0\nCamera1.fx: 1\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"),
              Catch::Contains("Camera1.fy is missing"));
-  CHECK_THAT(error_of(kMinimal + "Camera.k1: \"abc\"\n"), Catch::Contains("Camera.k1 must be a number"));
-  CHECK_THAT(error_of(kMinimal + "Camera.k2: .nan\n"), Catch::Contains("Camera.k2 must be finite"));
-  CHECK_THAT(error_of(kMinimal + "Camera.p1: [1, 2]\n"), Catch::Contains("Camera.p1 must be a number"));
-  CHECK_THAT(error_of("Camera.fx: -5\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx must be positive"));
-  CHECK_THAT(error_of(kMinimal + "Camera.width: 640\n"), Catch::Contains("Camera.height is missing"));
-  CHECK_THAT(error_of(kMinimal + "Camera.width: 0\nCamera.height: 480\n"), Catch::Contains("Camera.width must be positive"));
-  CHECK_THAT(error_of(kMinimal + "Camera.width: 640.5\nCamera.height: 480\n"), Catch::Contains("Camera.width must be an integer"));
-  CHECK_THAT(error_of(kMinimal + "Camera.fps: 0\n"), Catch::Contains("Camera.fps must be positive"));
-  CHECK_THAT(error_of(kMinimal + "Camera.RGB: 2\n"), Catch::Contains("Camera.RGB must be 0 or 1"));
-  CHECK_THAT(error_of(kMinimal + "Camera.type: \"KannalaBrandt8\"\n"), Catch::Contains("Camera.type"));
-  CHECK_THAT(error_of(kMinimal + "Camera.type: 3\n"), Catch::Contains("Camera.type must be a string"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 0\n"), Catch::Contains("ORBextractor.nFeatures must be in 1..100000"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 1e12\n"), Catch::Contains("ORBextractor.nFeatures must be an integer"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.scaleFactor: 1.0\n"), Catch::Contains("ORBextractor.scaleFactor must be greater than 1"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be in 1..32"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be in 1..255"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be in 1..255"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskSupportRadius: -1\n"),
+  CHECK_THAT(settings_error(kMinimal + "Camera.k1: \"abc\"\n"), Catch::Contains("Camera.k1 must be a number"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.k2: .nan\n"), Catch::Contains("Camera.k2 must be finite"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.p1: [1, 2]\n"), Catch::Contains("Camera.p1 must be a number"));
+  CHECK_THAT(settings_error("Camera.fx: -5\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n"), Catch::Contains("Camera.fx must be positive"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.width: 640\n"), Catch::Contains("Camera.height is missing"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.width: 0\nCamera.height: 480\n"), Catch::Contains("Camera.width must be positive"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.width: 640.5\nCamera.height: 480\n"), Catch::Contains("Camera.width must be an integer"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.fps: 0\n"), Catch::Contains("Camera.fps must be positive"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.RGB: 2\n"), Catch::Contains("Camera.RGB must be 0 or 1"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.type: \"KannalaBrandt8\"\n"), Catch::Contains("Camera.type"));
+  CHECK_THAT(settings_error(kMinimal + "Camera.type: 3\n"), Catch::Contains("Camera.type must be a string"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.nFeatures: 0\n"), Catch::Contains("ORBextractor.nFeatures must be in 1..100000"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.nFeatures: 1e12\n"), Catch::Contains("ORBextractor.nFeatures must be an integer"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.scaleFactor: 1.0\n"), Catch::Contains("ORBextractor.scaleFactor must be greater than 1"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.nLevels: 0\n"), Catch::Contains("ORBextractor.nLevels must be in 1..32"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.iniThFAST: -1\n"), Catch::Contains("ORBextractor.iniThFAST must be in 1..255"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.minThFAST: 0\n"), Catch::Contains("ORBextractor.minThFAST must be in 1..255"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.maskSupportRadius: -1\n"),
              Catch::Contains("ORBextractor.maskSupportRadius must be in 0..19"));
   // The extractor's upper bounds too, so that the error names the key and the file instead of OrbExtractor.
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nFeatures: 100001\n"), Catch::Contains("nFeatures must be in 1..100000"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.nLevels: 33\n"), Catch::Contains("nLevels must be in 1..32"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.iniThFAST: 256\n"), Catch::Contains("iniThFAST must be in 1..255"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskSupportRadius: 20\n"), Catch::Contains("maskSupportRadius must be in 0..19"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFillMargin: 20\n"), Catch::Contains("maskFillMargin must be in 0..19"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFill: 2\n"), Catch::Contains("ORBextractor.maskFill must be 0 or 1"));
-  CHECK_THAT(error_of(kMinimal + "ORBextractor.maskFillMargin: -1\n"),
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.nFeatures: 100001\n"), Catch::Contains("nFeatures must be in 1..100000"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.nLevels: 33\n"), Catch::Contains("nLevels must be in 1..32"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.iniThFAST: 256\n"), Catch::Contains("iniThFAST must be in 1..255"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.maskSupportRadius: 20\n"), Catch::Contains("maskSupportRadius must be in 0..19"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.maskFillMargin: 20\n"), Catch::Contains("maskFillMargin must be in 0..19"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.maskFill: 2\n"), Catch::Contains("ORBextractor.maskFill must be 0 or 1"));
+  CHECK_THAT(settings_error(kMinimal + "ORBextractor.maskFillMargin: -1\n"),
              Catch::Contains("ORBextractor.maskFillMargin must be in 0..19"));
-  CHECK_THAT(error_of("%YAML:1.0\nCamera.fx: [1, \n"), Catch::Contains("not readable YAML"));
-  CHECK_THAT(error_of(""), Catch::Contains("cam.yaml"));
+  CHECK_THAT(settings_error("%YAML:1.0\nCamera.fx: [1, \n"), Catch::Contains("not readable YAML"));
+  CHECK_THAT(settings_error(""), Catch::Contains("cam.yaml"));
   // Text on which OpenCV 4.6's parser never returns, found by fuzzing: refused before it gets there.
-  CHECK_THAT(error_of("----,\nx  -\n "), Catch::Contains("cam.yaml:1: document marker"));
+  CHECK_THAT(settings_error("----,\nx  -\n "), Catch::Contains("cam.yaml:1: document marker"));
   std::string with_nul = kMinimal;
   with_nul += "Camera.k1: 0";
   with_nul += '\0';
-  CHECK_THAT(error_of(with_nul), Catch::Contains("control character 0"));
-  CHECK_THAT(error_of(": 1\n"), Catch::Contains("cam.yaml"));  // OpenCV's std::length_error
-  CHECK_THAT(error_of("- 1\n- 2\n"), Catch::Contains("not a map"));
+  CHECK_THAT(settings_error(with_nul), Catch::Contains("control character 0"));
+  CHECK_THAT(settings_error(": 1\n"), Catch::Contains("cam.yaml"));  // OpenCV's std::length_error
+  CHECK_THAT(settings_error("- 1\n- 2\n"), Catch::Contains("not a map"));
   std::string with_marker = "%YAML:1.0\n---\n";
   with_marker += kMinimal.substr(10);
   CHECK(read_settings_from_string(with_marker, "x").camera.fx == 500.0);
@@ -242,15 +242,15 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK(again.tracker.new_map_after_lost_seconds == 2.5);
   CHECK_FALSE(again.tracker.init_min_matches);
 
-  CHECK_THAT(error_of(kMinimal + "Tracker.initSearchRadius: 0\n"), Catch::Contains("Tracker.initSearchRadius must be positive"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.initMinMatches: 7\n"), Catch::Contains("Tracker.initMinMatches must be at least 8"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.initMinPoints: 3\n"), Catch::Contains("Tracker.initMinPoints must be at least 8"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.localMapRadius: -1\n"), Catch::Contains("Tracker.localMapRadius must be positive"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.minLocalMapInliers: 2.5\n"),
+  CHECK_THAT(settings_error(kMinimal + "Tracker.initSearchRadius: 0\n"), Catch::Contains("Tracker.initSearchRadius must be positive"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.initMinMatches: 7\n"), Catch::Contains("Tracker.initMinMatches must be at least 8"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.initMinPoints: 3\n"), Catch::Contains("Tracker.initMinPoints must be at least 8"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.localMapRadius: -1\n"), Catch::Contains("Tracker.localMapRadius must be positive"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.minLocalMapInliers: 2.5\n"),
              Catch::Contains("Tracker.minLocalMapInliers must be an integer"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.resetWhenLostBelowKeyframes: -1\n"),
+  CHECK_THAT(settings_error(kMinimal + "Tracker.resetWhenLostBelowKeyframes: -1\n"),
              Catch::Contains("Tracker.resetWhenLostBelowKeyframes must be at least 0"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.motionModelRadius: .inf\n"), Catch::Contains("Tracker.motionModelRadius must be finite"));
-  CHECK_THAT(error_of(kMinimal + "Tracker.newMapAfterLostSeconds: -1\n"),
+  CHECK_THAT(settings_error(kMinimal + "Tracker.motionModelRadius: .inf\n"), Catch::Contains("Tracker.motionModelRadius must be finite"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.newMapAfterLostSeconds: -1\n"),
              Catch::Contains("Tracker.newMapAfterLostSeconds must be at least 0"));
 }

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 
 namespace maskslam::test {
@@ -18,6 +20,11 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary);
   out << text;
+}
+
+inline void write_image(const std::filesystem::path& path, const cv::Mat& image) {
+  std::filesystem::create_directories(path.parent_path());
+  REQUIRE(cv::imwrite(path.string(), image));
 }
 
 }  // namespace maskslam::test

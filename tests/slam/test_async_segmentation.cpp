@@ -39,7 +39,7 @@ struct FailingSegmenter {
 }  // namespace
 
 TEST_CASE("Asynchronous segmentation: a slow segmenter never holds a frame up, and every frame gets a mask",
-          "[system][async]") {
+          "[system][async][threaded]") {
   // A segmenter of 150 ms (five frame intervals) against frames handed over at the camera's 30 Hz: only the
   // first frame waits for its mask, the others take the newest mask there is, carried to them.
   const World world = make_world("endoscope", test_support::small_world(60, true));
@@ -85,7 +85,7 @@ TEST_CASE("Asynchronous segmentation: a slow segmenter never holds a frame up, a
 }
 
 TEST_CASE("Asynchronous segmentation: stopping with a mask in flight, and a segmenter that throws on its thread",
-          "[system][async]") {
+          "[system][async][threaded]") {
   const World world = make_world("endoscope", test_support::small_world(10, true));
   {
     System<SlowMasks, MaskRejector, CeresBackend> slam(world.camera(), asynchronous(world),

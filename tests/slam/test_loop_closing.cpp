@@ -243,7 +243,7 @@ TEST_CASE("Loop closing: driving the circuit again, the camera finds its start a
 // A case of its own, so that the ThreadSanitizer pass (scripts/test --thread) runs it and the ASan pass the
 // deterministic run above alone, at the price of rendering the circuit in a second process.
 TEST_CASE("Loop closing, threaded: the loop closes while tracking goes on, and its global BA is merged",
-          "[system][loop]") {
+          "[system][loop][threaded]") {
   // The default: the mapper and the loop closer on their own thread, the essential graph solved with the
   // map released and the global bundle adjustment in the background, merged by finish() at the latest.
   // Runs do not repeat, so the checks are what holds however the threads are scheduled.

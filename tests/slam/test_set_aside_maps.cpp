@@ -12,7 +12,7 @@ using namespace maskslam;
 
 namespace {
 
-struct Outcome {
+struct SetAsideOutcome {
   std::vector<SetAsideMap> set_aside;
   Trajectory current;
   int tracked_in_second = 0;
@@ -21,13 +21,13 @@ struct Outcome {
 
 // 60 frames of one endoscope world, then 90 of another (other tissue, other path) on the same clock: the
 // first map can never be found again, as when a real camera is carried to a place it never saw.
-Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth, Trajectory& second_truth) {
+SetAsideOutcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth, Trajectory& second_truth) {
   const World first = make_world("endoscope", test_support::small_world(60, false, 1));
   const World second = make_world("endoscope", test_support::small_world(90, false, 2));
   SystemOptions config = test_support::deterministic_config(first);
   config.tracker.new_map_after_lost_seconds = new_map_after_lost_seconds;
   System<GroundTruthMasks, MaskRejector, CeresBackend> slam(first.camera(), config);
-  Outcome outcome;
+  SetAsideOutcome outcome;
   first_truth.clear();
   second_truth.clear();
   for (int i = 0; i < 60; ++i) {
@@ -56,7 +56,7 @@ Outcome carried_away(double new_map_after_lost_seconds, Trajectory& first_truth,
 
 TEST_CASE("Without setting maps aside, a camera carried to an unseen place stays lost", "[system][maps][accuracy]") {
   Trajectory first_truth, second_truth;
-  const Outcome stuck = carried_away(0.0, first_truth, second_truth);
+  const SetAsideOutcome stuck = carried_away(0.0, first_truth, second_truth);
   INFO("never set aside: " << stuck.tracked_in_second << " of 90 frames of the second place tracked");
   CHECK(stuck.set_aside.empty());
   CHECK(stuck.tracked_in_second == 0);
@@ -65,7 +65,7 @@ TEST_CASE("Without setting maps aside, a camera carried to an unseen place stays
 TEST_CASE("A map that relocalisation cannot find is set aside with its trajectory, and a new map tracks on",
           "[system][maps]") {
   Trajectory first_truth, second_truth;
-  const Outcome atlas = carried_away(0.5, first_truth, second_truth);
+  const SetAsideOutcome atlas = carried_away(0.5, first_truth, second_truth);
   INFO("set aside after 0.5 s: " << atlas.set_aside.size() << " maps set aside, " << atlas.tracked_in_second
                                  << " of 90 frames of the second place tracked");
   REQUIRE(atlas.set_aside.size() == 1);

@@ -24,7 +24,7 @@ struct NotingSegmenter {
   }
 };
 
-struct Outcome {
+struct StaleOutcome {
   std::vector<TrackResult> results;
   std::vector<double> primary;   // timestamps the primary segmenter saw
   std::vector<double> fallback;  // and the fallback
@@ -41,22 +41,22 @@ SystemOptions config_for(const World& world, double max_age) {
 }
 
 template <class Slam>
-void drive(Slam& slam, const World& world, Outcome& outcome) {
+void drive(Slam& slam, const World& world, StaleOutcome& outcome) {
   SyntheticSequence sequence(world);
   while (auto frame = sequence.next()) outcome.results.push_back(slam.track(*frame));
   slam.finish();
 }
 
-Outcome run_without_fallback(const World& world, double max_age) {
-  Outcome outcome;
+StaleOutcome run_without_fallback(const World& world, double max_age) {
+  StaleOutcome outcome;
   System<NotingSegmenter, MaskRejector, CeresBackend> slam(world.camera(), config_for(world, max_age),
                                                            NotingSegmenter{{}, &outcome.primary});
   drive(slam, world, outcome);
   return outcome;
 }
 
-Outcome run_with_fallback(const World& world, double max_age) {
-  Outcome outcome;
+StaleOutcome run_with_fallback(const World& world, double max_age) {
+  StaleOutcome outcome;
   using Segmenter = WithFallback<NotingSegmenter, NotingSegmenter>;
   System<Segmenter, MaskRejector, CeresBackend> slam(
       world.camera(), config_for(world, max_age),
@@ -77,7 +77,7 @@ TEST_CASE("A carried mask older than max_mask_age_s is grown, or replaced by the
   };
 
   SECTION("without a fallback the stale mask grows, and the frames say so") {
-    const Outcome grown = run_without_fallback(world, 0.5);
+    const StaleOutcome grown = run_without_fallback(world, 0.5);
     REQUIRE(grown.results.size() == 75);
     CHECK(grown.primary.size() == 3);
     int stale_frames = 0;
@@ -94,7 +94,7 @@ TEST_CASE("A carried mask older than max_mask_age_s is grown, or replaced by the
     // Ages 16..29 of the first two cycles; the third (frames 60..74) ends at age 14.
     CHECK(stale_frames == 28);
     // The grown mask rejects more: more corners masked in extraction than on the same frames with the bound off.
-    const Outcome unbounded = run_without_fallback(world, 0.0);
+    const StaleOutcome unbounded = run_without_fallback(world, 0.0);
     long grown_masked = 0, unbounded_masked = 0;
     for (std::size_t i = 0; i < grown.results.size(); ++i) {
       CHECK(unbounded.results[i].mask_source != MaskSource::StaleGrown);
@@ -107,8 +107,8 @@ TEST_CASE("A carried mask older than max_mask_age_s is grown, or replaced by the
     CHECK(grown_masked > unbounded_masked);
   }
   SECTION("with a fallback, the fallback masks exactly the stale frames, and the run repeats") {
-    const Outcome fallback = run_with_fallback(world, 0.5);
-    const Outcome again = run_with_fallback(world, 0.5);
+    const StaleOutcome fallback = run_with_fallback(world, 0.5);
+    const StaleOutcome again = run_with_fallback(world, 0.5);
     REQUIRE(fallback.results.size() == 75);
     CHECK(fallback.primary.size() == 3);
     std::vector<double> stale_times;
