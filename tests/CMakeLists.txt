@@ -39,6 +39,9 @@ endfunction()
 # Test files per folder, and which of them hold a case tagged TAG.
 file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(FILTER test_dirs EXCLUDE REGEX "/(cmake_consumer|data|compile_fail|support)$")
+# Ninja starts ready compiles in the order they are defined: slam, sim and segment, the largest programs, go
+# first, so that the build does not end with one of them compiling alone.
+list(REVERSE test_dirs)
 function(maskslam_sources_tagged out tag)
   set(tagged "")
   foreach(source IN LISTS ARGN)
