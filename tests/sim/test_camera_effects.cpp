@@ -40,14 +40,16 @@ TEST_CASE("effects switched off render byte-identical frames, and the clean look
     off.gain_period = 3.0;      // read only with a gain amplitude
     off.focus_distance = 0.05;  // read only with a defocus radius
     off.haze_colour = {10.0, 20.0, 30.0};  // read only with a haze density
-    const RenderedFrame reference = make_world(name, plain).render(6);
+    const World plain_world = make_world(name, plain);
+    const World off_world = make_world(name, off);
+    const RenderedFrame reference = plain_world.render(6);
     const RenderedFrame clean = make_world(name, with_look(plain, name, Look::Clean)).render(6);
-    const RenderedFrame switched_off = make_world(name, off).render(6);
+    const RenderedFrame switched_off = off_world.render(6);
     INFO(name);
     CHECK(identical(reference.image, clean.image));
     CHECK(identical(reference.image, switched_off.image));
     CHECK(same_ground_truth(reference, switched_off));
-    CHECK(make_world(name, plain).camera() == make_world(name, off).camera());
+    CHECK(plain_world.camera() == off_world.camera());
   }
 }
 
