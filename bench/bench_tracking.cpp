@@ -35,10 +35,8 @@
 #include "maskslam/geometry/pnp.hpp"
 #include "maskslam/presets.hpp"
 #include "maskslam/sim/world.hpp"
-// The mapper's window problem and the tracker's projection test are internal to the SLAM core; timing
-// them directly keeps the benchmark on the code the system runs.
-#include "../src/slam/map_bundle.hpp"
-#include "../src/slam/projection.hpp"
+#include "maskslam/slam/map_bundle.hpp"
+#include "maskslam/slam/projection.hpp"
 
 namespace {
 
@@ -49,10 +47,6 @@ constexpr int kWarmupFrames = 60;
 constexpr int kTimedFrames = 120;
 constexpr int kCostGrowthFrames = 3000;
 constexpr int kCostGrowthWindow = 100;
-// The tracker's guided-search threshold (ORB-SLAM's TH_HIGH) and its relocalisation ratio, as in
-// src/slam/tracker.cpp.
-constexpr int kGuidedDistance = 100;
-constexpr float kRelocalisationRatio = 0.75f;
 
 void use_one_core() { cv::setNumThreads(1); }
 
@@ -163,7 +157,7 @@ ProjectionSearch project_map(const StageScene& scene) {
 
 maskslam::MatcherOptions local_map_match_options() {
   maskslam::MatcherOptions options;
-  options.max_distance = kGuidedDistance;
+  options.max_distance = maskslam::detail::kGuidedDistance;
   options.ratio = 0.8f;
   options.check_orientation = false;
   return options;
@@ -240,7 +234,7 @@ void BM_PnpRansac(benchmark::State& state, const std::string& kind) {
   const maskslam::KeyFrame& keyframe = map.keyframes().rbegin()->second;
   maskslam::MatcherOptions options;
   options.max_distance = maskslam::detail::kStrictDistance;
-  options.ratio = kRelocalisationRatio;
+  options.ratio = maskslam::TrackerOptions{}.relocalisation_match_ratio;
   std::vector<Eigen::Vector3d> points_world;
   std::vector<Eigen::Vector2d> observed;
   for (const cv::DMatch& m :

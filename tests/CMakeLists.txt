@@ -24,16 +24,28 @@ endif()
 # Helpers local to a test file therefore need names of their own within its folder.
 option(MASKSLAM_UNITY_TESTS "Compile each test program as one translation unit" ON)
 
-# The flags every test program is built with: the libraries, the shared Catch2 main, the source paths.
-function(maskslam_add_test_program name sim)
-  add_executable(${name} ${ARGN})
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ${MASKSLAM_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
-  target_link_libraries(${name} PRIVATE maskslam::maskslam ${sim} maskslam_warnings maskslam_catch_main)
-  maskslam_precompile(${name} tests <catch2/catch.hpp>)
-  target_compile_definitions(${name} PRIVATE
+# The flags every test program is compiled with: the libraries' headers, Catch2, the source paths.
+function(maskslam_test_flags target)
+  target_link_libraries(${target} PRIVATE maskslam::maskslam maskslam_warnings Catch2::Catch2)
+  target_compile_definitions(${target} PRIVATE
     MASKSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MASKSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     MASKSLAM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+endfunction()
+
+# The test programs' precompiled header belongs to an empty target of its own: a program that reuses another
+# target's header waits until that whole target is built, and the test programs are large translation units.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/pch_owner.cpp "")
+add_library(maskslam_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/pch_owner.cpp)
+maskslam_test_flags(maskslam_test_pch)
+maskslam_precompile(maskslam_test_pch tests <catch2/catch.hpp>)
+
+function(maskslam_add_test_program name sim)
+  add_executable(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${MASKSLAM_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
+  maskslam_test_flags(${name})
+  target_link_libraries(${name} PRIVATE ${sim} maskslam_catch_main)
+  maskslam_precompile(${name} tests <catch2/catch.hpp>)
 endfunction()
 
 # Test files per folder, and which of them hold a case tagged TAG.

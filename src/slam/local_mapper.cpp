@@ -8,11 +8,11 @@
 #include <utility>
 #include <vector>
 
-#include "map_bundle.hpp"
+#include "maskslam/slam/map_bundle.hpp"
 #include "maskslam/geometry/band_grid.hpp"
 #include "maskslam/geometry/triangulation.hpp"
 #include "point_fusion.hpp"
-#include "projection.hpp"
+#include "maskslam/slam/projection.hpp"
 
 namespace maskslam {
 namespace {

@@ -8,12 +8,12 @@
 #include <map>
 #include <memory>
 
-#include "map_bundle.hpp"
+#include "maskslam/slam/map_bundle.hpp"
 #include "maskslam/features/matcher.hpp"
 #include "maskslam/geometry/sim3_solver.hpp"
 #include "maskslam/slam/elapsed.hpp"
 #include "point_fusion.hpp"
-#include "projection.hpp"
+#include "maskslam/slam/projection.hpp"
 
 namespace maskslam {
 namespace {

@@ -1,4 +1,4 @@
-#include "map_bundle.hpp"
+#include "maskslam/slam/map_bundle.hpp"
 
 #include <algorithm>
 #include <cmath>

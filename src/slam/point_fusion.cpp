@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "maskslam/backend/bundle_problem.hpp"
-#include "projection.hpp"
+#include "maskslam/slam/projection.hpp"
 
 namespace maskslam::detail {
 namespace {

@@ -1,4 +1,4 @@
-#include "projection.hpp"
+#include "maskslam/slam/projection.hpp"
 
 #include <cmath>
 

@@ -6,17 +6,14 @@
 #include <map>
 #include <set>
 
-#include "map_bundle.hpp"
+#include "maskslam/slam/map_bundle.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/geometry/pnp.hpp"
 #include "maskslam/geometry/two_view.hpp"
-#include "projection.hpp"
+#include "maskslam/slam/projection.hpp"
 
 namespace maskslam {
 namespace {
-
-// Loose descriptor threshold for searches the geometry guides (ORB-SLAM's TH_HIGH).
-constexpr int kGuidedDistance = 100;
 
 constexpr std::size_t kLocalNeighbours = 10;
 
@@ -383,7 +380,7 @@ bool Tracker::track_with_motion_model(Frame& frame) {
     points.push_back(point);
   }
   MatcherOptions options;
-  options.max_distance = kGuidedDistance;
+  options.max_distance = detail::kGuidedDistance;
   options.ratio = options_.tracker.motion_model_match_ratio;
   const cv::Mat descriptors = detail::stack_descriptors(map_, points);
   std::vector<cv::DMatch> matches = match_by_projection(projected, descriptors, frame.features(), frame.grid, options);
@@ -486,7 +483,7 @@ bool Tracker::track_local_map(Frame& frame, float radius_factor, int min_inliers
   result.local_points_in_view = int(projected.size());
   if (!projected.empty()) {
     MatcherOptions options;
-    options.max_distance = kGuidedDistance;
+    options.max_distance = detail::kGuidedDistance;
     options.ratio = options_.tracker.local_map_match_ratio;
     options.check_orientation = false;
     const std::vector<cv::DMatch> matches =

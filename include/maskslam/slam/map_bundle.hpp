@@ -1,6 +1,7 @@
 #pragma once
 
-// Moving map state into a backend's BundleProblem and the solution back. Internal to the SLAM core.
+// Moving map state into a backend's BundleProblem and the solution back, as the mapper and the loop closer do;
+// public so that bench/ times the code the system runs (namespace detail: no stable API).
 
 #include <vector>
 

@@ -1,6 +1,7 @@
 #pragma once
 
-// Where a map point should appear in a frame, and how far to search for it. Internal to the SLAM core.
+// Where a map point should appear in a frame, and how far to search for it: the tracker's and the mapper's
+// projection search, public so that bench/ times the code the system runs (namespace detail: no stable API).
 
 #include <optional>
 
@@ -12,6 +13,8 @@ namespace maskslam::detail {
 
 /// ORB-SLAM's descriptor threshold (TH_LOW) for matching that no geometry guides.
 inline constexpr int kStrictDistance = 50;
+/// The looser one (TH_HIGH) for searches the geometry guides.
+inline constexpr int kGuidedDistance = 100;
 
 /// The point's projection into a camera at T_camera_world, when it lies in front, inside the image, within
 /// its scale-invariance distances (with ORB-SLAM's 0.8 / 1.2 slack) and seen at most 60 degrees off its
