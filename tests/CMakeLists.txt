@@ -45,7 +45,7 @@ function(maskslam_add_test_program name sim)
   set_target_properties(${name} PROPERTIES UNITY_BUILD ${MASKSLAM_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
   maskslam_test_flags(${name})
   target_link_libraries(${name} PRIVATE ${sim} maskslam_catch_main)
-  maskslam_precompile(${name} tests <catch2/catch.hpp>)
+  maskslam_precompile(${name} tests)  # reuses maskslam_test_pch's
 endfunction()
 
 # Test files per folder, and which of them hold a case tagged TAG.
