@@ -20,13 +20,17 @@ constexpr const char* kUsage =
     "usage: maskslam-synth --world endoscope|driving|underwater --frames N --seed S --out DIR\n"
     "                      [--width W --height H --fps F] [--dynamic-fraction X | --static]\n"
     "                      [--path open|loop] [--objects N] [--object-speed X] [--object-size X]\n"
+    "                      [--camera-speed X] [--camera-offset X,Y,Z] [--camera-pitch DEG]\n"
     "                      [--look clean|real] [--noise SIGMA] [--no-overlay] [--no-vignetting]\n"
     "                      [--motion-blur | --no-motion-blur] [--exposure X] [--gain A] [--white-balance A]\n"
     "                      [--gain-period S] [--defocus R] [--focus D] [--distortion K1,K2,P1,P2[,K3]]\n"
     "                      [--jpeg Q] [--image-circle X] [--haze D] [--wet S] [--turbidity X] [--caustics S]\n"
-    "                      [--marine-snow N] [--cloud-shadows S] [--preview FRAME PNG]\n"
+    "                      [--marine-snow N] [--cloud-shadows S] [--photos PATH[,PATH...]]\n"
+    "                      [--photo-strength S] [--photo-replace] [--preview FRAME PNG]\n"
     "Same arguments give byte-identical output. --static: the same camera path without moving objects.\n"
     "--dynamic-fraction X: target share of the image on moving objects (default 0.3); negative: none.\n"
+    "--camera-speed X in [0, 1] of the path's pace (0: still); --camera-offset: metres in the camera's axes\n"
+    "  (x right, y down, z forward), each within 10; --camera-pitch DEG in [-90, 90], positive looks down.\n"
     "--look: clean (default) renders without camera effects; real sets the world's preset of noise, motion\n"
     "  blur, defocus, gain drift, lens distortion and JPEG, and of its scene effects (docs/worlds.md); the\n"
     "  flags below override it.\n"
@@ -37,13 +41,21 @@ constexpr const char* kUsage =
     "--image-circle X: black beyond X of half the diagonal (masked); --haze D: smoke of density D per metre.\n"
     "--wet S: endoscope glints; --turbidity X: underwater attenuation times X; --caustics S: underwater\n"
     "  sunlight; --marine-snow N: flakes (masked); --cloud-shadows S: driving. 0 (turbidity 1) is none.\n"
+    "--photos: real photographs (files, or folders of them) laid over the textures, chosen per surface from\n"
+    "  the seed; --photo-strength S in [0, 1] (default 1); they lend their detail to the world's colours, or\n"
+    "  with --photo-replace replace the textures, colours and all.\n"
     "--preview FRAME PNG: only write image | mask overlay | depth of one frame to PNG (no --out needed).\n";
 
-// The five coefficients of --distortion, comma-separated (k3 optional).
-maskslam::LensDistortion parse_distortion(const std::string& flag, const std::string& value) {
+std::vector<double> parse_numbers(const std::string& flag, const std::string& value) {
   std::vector<double> numbers;
   std::stringstream list(value);
   for (std::string item; std::getline(list, item, ',');) numbers.push_back(maskslam::parse_number(flag, item));
+  return numbers;
+}
+
+// The five coefficients of --distortion, comma-separated (k3 optional).
+maskslam::LensDistortion parse_distortion(const std::string& flag, const std::string& value) {
+  std::vector<double> numbers = parse_numbers(flag, value);
   if (numbers.size() != 4 && numbers.size() != 5) throw maskslam::UsageError(flag + ": '" + value + "' is not K1,K2,P1,P2[,K3]");
   numbers.resize(5, 0.0);
   return {numbers[0], numbers[1], numbers[2], numbers[3], numbers[4]};
@@ -94,6 +106,10 @@ int main(int argc, char** argv) {
         options.vignetting = false;
         continue;
       }
+      if (flag == "--photo-replace") {
+        options.photo_replace = true;
+        continue;
+      }
       if (flag == "--motion-blur" || flag == "--no-motion-blur") {
         options.motion_blur = flag == "--motion-blur";
         continue;
@@ -123,6 +139,13 @@ int main(int argc, char** argv) {
       else if (flag == "--objects") options.object_count = maskslam::parse_integer(flag, value);
       else if (flag == "--object-speed") options.object_speed = maskslam::parse_number(flag, value);
       else if (flag == "--object-size") options.object_size = maskslam::parse_number(flag, value);
+      else if (flag == "--camera-speed") options.camera_speed = maskslam::parse_number(flag, value);
+      else if (flag == "--camera-pitch") options.camera_pitch = maskslam::parse_number(flag, value);
+      else if (flag == "--camera-offset") {
+        const std::vector<double> xyz = parse_numbers(flag, value);
+        if (xyz.size() != 3) throw maskslam::UsageError(flag + ": '" + value + "' is not X,Y,Z");
+        options.camera_offset = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+      }
       else if (flag == "--noise") options.noise_sigma = maskslam::parse_number(flag, value);
       else if (flag == "--exposure") options.exposure = maskslam::parse_number(flag, value);
       else if (flag == "--gain") options.gain_amplitude = maskslam::parse_number(flag, value);
@@ -139,6 +162,13 @@ int main(int argc, char** argv) {
       else if (flag == "--caustics") options.caustics = maskslam::parse_number(flag, value);
       else if (flag == "--marine-snow") options.marine_snow = maskslam::parse_integer(flag, value);
       else if (flag == "--cloud-shadows") options.cloud_shadows = maskslam::parse_number(flag, value);
+      else if (flag == "--photo-strength") options.photo_strength = maskslam::parse_number(flag, value);
+      else if (flag == "--photos") {
+        std::stringstream list(value);
+        for (std::string item; std::getline(list, item, ',');) {
+          if (!item.empty()) options.photo_textures.push_back(item);
+        }
+      }
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;
         else if (value == "loop") options.path = maskslam::CameraPath::Loop;

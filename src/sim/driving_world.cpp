@@ -6,6 +6,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "photo_textures.hpp"
 #include "render_core.hpp"
 
 namespace maskslam::detail {
@@ -397,20 +398,25 @@ class DrivingModel : public SceneModel {
     seed_ = options.seed;
     std::mt19937 rng(static_cast<std::uint32_t>(options.seed * 2246822519u + 3));
     build_route(rng);
-    for (int style = 0; style < 3; ++style) facades_[static_cast<std::size_t>(style)] = MipTexture(facade_texture(style, rng), 12.0 / 1024);
-    asphalt_ = MipTexture(asphalt_texture(rng), 4.0 / 1024);
-    paving_ = MipTexture(paving_texture(rng), 2.0 / 512);
-    lawn_ = MipTexture(lawn_texture(rng), 4.0 / 512);
-    car_ = MipTexture(car_texture(rng), 4.0 / 256);
-    glass_ = MipTexture(glass_texture(rng), 2.0 / 128);
-    cloth_ = MipTexture(cloth_texture(rng), 1.0 / 128);
-    for (int paint = 0; paint < 5; ++paint) {
-      moving_cars_[static_cast<std::size_t>(paint)] =
-          MipTexture(moving_car_texture(kPaints[paint], static_cast<int>(options.seed) * 7 + 131 * paint, rng), 4.0 / 512);
+    // Slots: facades 0-2, asphalt 3, paving 4, lawn 5, parked cars 6, glass and poles 7, pedestrians 8,
+    // moving cars 9-13, their glass 14, wheels 15, the van 16.
+    PhotoTextures photos(options);
+    for (int style = 0; style < 3; ++style) {
+      facades_[static_cast<std::size_t>(style)] = MipTexture(photos.apply(facade_texture(style, rng), style), 12.0 / 1024);
     }
-    moving_glass_ = MipTexture(moving_glass_texture(rng), 2.0 / 256);
-    wheel_ = MipTexture(wheel_texture(), 0.8 / 128);
-    van_ = MipTexture(van_texture(rng), 8.0 / 1024);
+    asphalt_ = MipTexture(photos.apply(asphalt_texture(rng), 3), 4.0 / 1024);
+    paving_ = MipTexture(photos.apply(paving_texture(rng), 4), 2.0 / 512);
+    lawn_ = MipTexture(photos.apply(lawn_texture(rng), 5), 4.0 / 512);
+    car_ = MipTexture(photos.apply(car_texture(rng), 6), 4.0 / 256);
+    glass_ = MipTexture(photos.apply(glass_texture(rng), 7), 2.0 / 128);
+    cloth_ = MipTexture(photos.apply(cloth_texture(rng), 8), 1.0 / 128);
+    for (int paint = 0; paint < 5; ++paint) {
+      const cv::Mat paintwork = moving_car_texture(kPaints[paint], static_cast<int>(options.seed) * 7 + 131 * paint, rng);
+      moving_cars_[static_cast<std::size_t>(paint)] = MipTexture(photos.apply(paintwork, 9 + paint), 4.0 / 512);
+    }
+    moving_glass_ = MipTexture(photos.apply(moving_glass_texture(rng), 14), 2.0 / 256);
+    wheel_ = MipTexture(photos.apply(wheel_texture(), 15), 0.8 / 128);
+    van_ = MipTexture(photos.apply(van_texture(rng), 16), 8.0 / 1024);
     if (options.cloud_shadows > 0) {
       // Its own generator, so that the clouds leave every other texture of the seed as it was.
       std::mt19937 cloud_rng(static_cast<std::uint32_t>(options.seed * 2246822519u + 29));

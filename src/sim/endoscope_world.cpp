@@ -5,6 +5,7 @@
 #include <string>
 #include <opencv2/imgproc.hpp>
 
+#include "photo_textures.hpp"
 #include "render_core.hpp"
 
 namespace maskslam::detail {
@@ -237,11 +238,12 @@ class EndoscopeModel : public SceneModel {
                       0.002 * (uniform(rng) - 0.5) * sphere.binormal;
       spheres_.push_back(sphere);
     }
-    tissue_ = MipTexture(tissue_texture(rng), kTissueTile / kTissueSize);
-    shaft_ = MipTexture(shaft_texture(rng), 0.01 / 256);
+    PhotoTextures photos(options);  // slots: tissue 0, shaft 1, jaw 2
+    tissue_ = MipTexture(photos.apply(tissue_texture(rng), 0), kTissueTile / kTissueSize);
+    shaft_ = MipTexture(photos.apply(shaft_texture(rng), 1), 0.01 / 256);
     // A generator of its own, so that the instrument phases drawn below keep their values per seed.
     std::mt19937 jaw_rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 17));
-    jaw_ = MipTexture(jaw_texture(jaw_rng), 0.005 / 256);
+    jaw_ = MipTexture(photos.apply(jaw_texture(jaw_rng), 2), 0.005 / 256);
     if (options.wet_specular > 0) {
       // Its own generator too, so that wet tissue keeps every other texture and phase of the seed.
       std::mt19937 mucus_rng(static_cast<std::uint32_t>(options.seed * 2654435761u + 23));

@@ -210,9 +210,10 @@ class SceneModel {
   const PinholeCamera& camera() const { return camera_; }
 
   // Ground-truth pose at time t (seconds; frame i is at i / fps): the path's pose, shifted by
-  // options().camera_offset in the camera's own axes.
+  // options().camera_offset in the camera's own axes and tilted down by options().camera_pitch.
   SE3d T_world_camera_at(double t) const {
-    return path_pose_at(t) * SE3d(Eigen::Quaterniond::Identity(), options_.camera_offset);
+    const Eigen::AngleAxisd tilt(-options_.camera_pitch * (M_PI / 180.0), Eigen::Vector3d::UnitX());
+    return path_pose_at(t) * SE3d(Eigen::Quaterniond(tilt), options_.camera_offset);
   }
   // The pose on the world's path at time t, the camera advancing along it at camera_time(t).
   virtual SE3d path_pose_at(double t) const = 0;

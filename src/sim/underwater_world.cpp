@@ -5,6 +5,7 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 
+#include "photo_textures.hpp"
 #include "render_core.hpp"
 
 namespace maskslam::detail {
@@ -201,10 +202,11 @@ class UnderwaterModel : public SceneModel {
     std::mt19937 rng(static_cast<std::uint32_t>(options.seed * 3266489917u + 5));
     build_terrain(rng);
     build_path(rng);
-    seabed_ = MipTexture(seabed_texture(rng), kSeabedTile / 1024);
-    fish_ = MipTexture(fish_texture(rng), 0.5 / 128);
-    mottled_ = MipTexture(mottled_texture(256, rng), 1.0 / 256);
-    dust_ = MipTexture(dust_texture(rng), 1.0 / 256);
+    PhotoTextures photos(options);  // slots: seabed 0, fish 1, particles and snow 2, silt 3
+    seabed_ = MipTexture(photos.apply(seabed_texture(rng), 0), kSeabedTile / 1024);
+    fish_ = MipTexture(photos.apply(fish_texture(rng), 1), 0.5 / 128);
+    mottled_ = MipTexture(photos.apply(mottled_texture(256, rng), 2), 1.0 / 256);
+    dust_ = MipTexture(photos.apply(dust_texture(rng), 3), 1.0 / 256);
     materials_.resize(kMaterialCount);
     materials_[kSeabed] = {&seabed_, {1, 1, 1}, 0, 1};
     // Rocks are crusted with the same pebbles and algae as the seabed, so they are as trackable.

@@ -9,6 +9,7 @@
 #include "maskslam/sim/endoscope_world.hpp"
 #include "maskslam/sim/underwater_world.hpp"
 #include "camera_effects.hpp"
+#include "photo_textures.hpp"
 #include "render_core.hpp"
 
 namespace maskslam {
@@ -124,10 +125,13 @@ void WorldOptions::validate() const {
   // The flakes are solids the renderer bins per tile; beyond this they would dominate its cost.
   if (marine_snow < 0 || marine_snow > 20000) reject("marine_snow", marine_snow, "in [0, 20000]");
   if (!(cloud_shadows >= 0 && cloud_shadows <= 1)) reject("cloud_shadows", cloud_shadows, "in [0, 1]");
+  if (!(photo_strength >= 0 && photo_strength <= 1)) reject("photo_strength", photo_strength, "in [0, 1]");
+  detail::photo_files(photo_textures);  // throws for a missing path or a folder without images
   // Only a bound against nonsense: whether the shifted camera stays in free space is the caller's to choose
   // (the endoscope's lumen is 4 cm across, the road several metres).
   const double offset = camera_offset.allFinite() ? camera_offset.cwiseAbs().maxCoeff() : camera_offset.sum();
   if (!(offset <= 10)) reject("camera_offset", offset, "finite and within 10 m in each axis");
+  if (!(camera_pitch >= -90 && camera_pitch <= 90)) reject("camera_pitch", camera_pitch, "in [-90, 90] degrees");
 }
 
 World::World(std::shared_ptr<const detail::SceneModel> model)

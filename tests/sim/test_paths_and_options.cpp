@@ -124,6 +124,9 @@ TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
   CHECK_THROWS_AS(options.validate(), InputError);
   options.camera_offset.y() = -10.5;
   CHECK_THROWS_AS(options.validate(), InputError);
+  options = {};
+  options.camera_pitch = 91;
+  CHECK_THROWS_AS(options.validate(), InputError);
   CHECK_THROWS_AS(make_world("moon", {}), InputError);
   const World world = make_world("driving", testing::small_options(64, 48, 5));
   CHECK_THROWS_AS(world.render(5), InputError);
@@ -131,22 +134,28 @@ TEST_CASE("bad options and frame indices are InputErrors", "[sim]") {
   CHECK_NOTHROW(world.render(4));
 }
 
-TEST_CASE("camera_offset moves the camera in its own axes, noise_seed changes only the noise", "[sim]") {
+TEST_CASE("camera_offset moves and camera_pitch tilts the camera in its own axes, noise_seed changes only the noise",
+          "[sim]") {
   WorldOptions options = testing::small_options(96, 72, 3);
   options.noise_sigma = 3.0;
   const World base = make_world("endoscope", options);
   WorldOptions shifted_options = options;
   shifted_options.camera_offset = Eigen::Vector3d(0.002, -0.001, 0.0005);
+  shifted_options.camera_pitch = 20.0;
   shifted_options.noise_seed = 99;
   const World shifted = make_world("endoscope", shifted_options);
   for (int i = 0; i < 3; ++i) {
     const SE3d T = base.T_world_camera(i);
     const SE3d T_shifted = shifted.T_world_camera(i);
     CHECK((T_shifted.translation() - (T.translation() + T.rotation() * shifted_options.camera_offset)).norm() < 1e-12);
-    CHECK(T_shifted.rotation().isApprox(T.rotation(), 1e-12));
+    // Tilted down: the optical axis turns towards the path camera's image down (+y) by 20 degrees.
+    const Eigen::Vector3d axis = T.rotation().transpose() * T_shifted.rotation() * Eigen::Vector3d::UnitZ();
+    CHECK(axis.isApprox(Eigen::Vector3d(0.0, std::sin(20.0 * M_PI / 180.0), std::cos(20.0 * M_PI / 180.0)), 1e-12));
+    CHECK(std::abs((T.rotation().transpose() * T_shifted.rotation()).col(0).x() - 1.0) < 1e-12);  // about x only
   }
   // Without the shift, another noise seed leaves the mean image and the masks as they were.
   shifted_options.camera_offset.setZero();
+  shifted_options.camera_pitch = 0.0;
   const RenderedFrame a = base.render(1);
   const RenderedFrame b = make_world("endoscope", shifted_options).render(1);
   CHECK(cv::countNonZero(a.mask != b.mask) == 0);

@@ -30,6 +30,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "maskslam/geometry/camera.hpp"
 #include "maskslam/geometry/se3.hpp"
@@ -88,6 +89,9 @@ struct WorldOptions {
   /// within 10 m: the same route driven a little beside it (a loop's second pass, say). Not checked against
   /// the scene: keep it inside the world's free space.
   Eigen::Vector3d camera_offset = Eigen::Vector3d::Zero();
+  /// Tilt of the camera about its own x axis after the offset, degrees in [-90, 90], positive down: with a
+  /// raised camera_offset, a view from above (a camera on a mast, a drone) instead of the path's own.
+  double camera_pitch = 0.0;
   /// Darkening towards the image corners (30 % at the corners).
   bool vignetting = true;
   /// Averages renders at several instants over the exposure (five times the rendering cost). Ground truth
@@ -140,6 +144,17 @@ struct WorldOptions {
   /// Driving only: strength in [0, 1] of cloud shadows drifting over the scene (the sunlit share of the light
   /// falls by up to this fraction); 0 for none.
   double cloud_shadows = 0.0;
+  /// Real photographs laid over the procedural textures: image files, or folders whose image files (.jpg,
+  /// .jpeg, .png, .webp, .bmp, .tif, .tiff, subfolders too) are taken in path order. Each surface's texture
+  /// takes a crop of one of them, both chosen from `seed`. Empty: procedural textures only. Ground truth is
+  /// unchanged; the files are read when the world is made.
+  std::vector<std::string> photo_textures;
+  /// Share in [0, 1] of each texture the photograph makes.
+  double photo_strength = 1.0;
+  /// false: the photograph lends its detail (its luminance, normalised to mean 1) to the procedural texture,
+  /// which keeps its colours and drawn structure (windows, markings, vessels); true: it replaces the
+  /// texture, colours and all (for domain randomisation).
+  bool photo_replace = false;
 
   /// Throws InputError naming the first bad value.
   void validate() const;
