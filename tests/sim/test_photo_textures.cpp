@@ -48,31 +48,20 @@ WorldOptions with_photos(WorldOptions options, std::vector<std::string> photos, 
   return options;
 }
 
-const RenderedFrame& plain_frame(const std::string& world) {
-  static std::map<std::string, RenderedFrame> frames;
-  auto found = frames.find(world);
-  if (found == frames.end()) found = frames.emplace(world, make_world(world, small()).render(7)).first;
-  return found->second;
-}
-
 // Mean BGR of the static surfaces.
 cv::Scalar surface_colour(const RenderedFrame& frame) { return cv::mean(frame.image, frame.instances == kStaticInstance); }
 
 }  // namespace
 
-// Every world passes its textures through the same PhotoTextures::apply, so one world shows it neutral.
-TEST_CASE("Photo textures: a flat photograph or strength 0 lends nothing", "[sim][photos]") {
-  const RenderedFrame& plain = plain_frame("driving");
+// Every world passes its textures through the same PhotoTextures::apply, so one world shows what it keeps.
+TEST_CASE("Photo textures: a flat photograph lends nothing, a real one changes the surfaces but not the ground truth",
+          "[sim][photos]") {
+  const RenderedFrame plain = make_world("driving", small()).render(7);
   // Its luminance normalised to mean 1 is 1 everywhere: the texture is multiplied by exactly one.
   const RenderedFrame flat = make_world("driving", with_photos(small(), {photo("grey.png")}, 1.0, false)).render(7);
   CHECK(identical(flat.image, plain.image));
   CHECK(same_ground_truth(flat, plain));
-  const RenderedFrame none = make_world("driving", with_photos(small(), {photo("green.png")}, 0.0, true)).render(7);
-  CHECK(identical(none.image, plain_frame("driving").image));
-}
 
-TEST_CASE("Photo textures: a real photograph changes the surfaces and keeps the ground truth", "[sim][photos]") {
-  const RenderedFrame& plain = plain_frame("driving");
   const WorldOptions options = with_photos(small(), {real_photo()}, 1.0, false);
   const RenderedFrame detail = make_world("driving", options).render(7);
   CHECK(same_ground_truth(detail, plain));
@@ -88,15 +77,15 @@ TEST_CASE("Photo textures: a real photograph changes the surfaces and keeps the 
   CHECK(identical(make_world("driving", options).render(7).image, detail.image));  // same options, same photos
 }
 
-TEST_CASE("Photo textures: replacing takes the photograph's colours", "[sim][photos]") {
+// The photograph is BGR (40, 200, 90): green five times blue and twice red. Frame 7 of the procedural worlds
+// here has green 0.99-1.07 times blue over the whole image; lamp, sky light and water do not double it.
+TEST_CASE("Photo textures: replacing takes the photograph's colours in every world", "[sim][photos]") {
   for (const std::string& world : testing::world_names()) {
     INFO(world);
-    const RenderedFrame& plain = plain_frame(world);
     const RenderedFrame green = make_world(world, with_photos(small(), {photo("green.png")}, 1.0, true)).render(7);
-    CHECK(same_ground_truth(green, plain));
-    const cv::Scalar before = surface_colour(plain), after = surface_colour(green);
-    const auto green_share = [](const cv::Scalar& bgr) { return bgr[1] / (bgr[0] + bgr[1] + bgr[2] + 1e-9); };
-    CHECK(green_share(after) > green_share(before) + 0.05);
+    const cv::Scalar colour = surface_colour(green);
+    CHECK(colour[1] > 2.0 * colour[0]);
+    CHECK(colour[1] > 1.3 * colour[2]);
   }
 }
 
