@@ -12,6 +12,7 @@
 #include "maskslam/concepts/sequence.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/depth_scale.hpp"
 #include "maskslam/eval/feature_difference.hpp"
 #include "maskslam/eval/jerk.hpp"
 #include "maskslam/eval/motion_jumps.hpp"

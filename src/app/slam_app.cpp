@@ -29,6 +29,7 @@
 #include "maskslam/backend/no_backend.hpp"
 #include "maskslam/error.hpp"
 #include "maskslam/eval/ate.hpp"
+#include "maskslam/eval/depth_scale.hpp"
 #include "maskslam/eval/motion_jumps.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/io/command_line.hpp"
@@ -419,10 +420,35 @@ TrajectoryError trajectory_error(const Trajectory& ground_truth, const Trajector
   return error;
 }
 
+// How far the scale of each map the run built wandered (eval/depth_scale.hpp), the map where it wandered most:
+// a map set aside, or one initialised again after a reset, starts a scale of its own.
+DepthScale run_depth_scale(const std::vector<app::FrameStats>& stats) {
+  DepthScale widest;
+  std::vector<std::optional<double>> depth(stats.size());
+  bool any = false;
+  const auto close_map = [&] {
+    if (!any) return;
+    const DepthScale scale = depth_scale_change(depth);
+    if (scale.windows > 0 && (widest.windows == 0 || scale.change > widest.change)) widest = scale;
+    std::fill(depth.begin(), depth.end(), std::nullopt);
+    any = false;
+  };
+  for (std::size_t i = 0; i < stats.size(); ++i) {
+    const TrackResult& r = stats[i].result;
+    if (r.new_map || r.state == TrackingState::Initializing) close_map();
+    if (r.state == TrackingState::Ok && r.median_depth > 0) {
+      depth[i] = r.median_depth;
+      any = true;
+    }
+  }
+  close_map();
+  return widest;
+}
+
 // What the user should know about how the run went, after the warnings given before it.
 void add_run_warnings(std::vector<std::string>& warnings, const SystemOptions& config, const RunRecord& record,
                       const RunMaps& run, const TrackingSummary& tracking, const TrajectoryError& error,
-                      const MotionJumps& jumps) {
+                      const MotionJumps& jumps, const DepthScale& depth_scale) {
   if (error.coverage && *error.coverage < kMinAteCoveragePercent) warnings.push_back("the " + error.summary);
   const std::size_t grown = tracking.mask_sources[std::size_t(MaskSource::StaleGrown)];
   const std::size_t fallback = tracking.mask_sources[std::size_t(MaskSource::Fallback)];
@@ -439,6 +465,14 @@ void add_run_warnings(std::vector<std::string>& warnings, const SystemOptions& c
          << MotionJumpOptions{}.ratio << " times its recent median at " << jumps.indices.size() << " frames, first at frame "
          << jumps.indices.front() << ", at most " << std::setprecision(3) << jumps.worst_ratio << " times (frame "
          << jumps.worst_index << "): tracking may be diverging (moving things taken for the static world?)";
+    warnings.push_back(text.str());
+  }
+  if (depth_scale.change > kDepthScaleWarnAbove) {
+    std::ostringstream text;
+    text << "the median depth of the tracked points changed " << std::setprecision(3) << depth_scale.change
+         << " times over the run (50-frame medians, frames " << depth_scale.largest_frame << " and "
+         << depth_scale.smallest_frame << "): unless the camera went that much nearer to or farther from the scene, "
+            "the map's scale collapsed or swelled";
     warnings.push_back(text.str());
   }
   if (run.maps.size() > 1) {
@@ -488,7 +522,8 @@ template <class B>
 Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const SystemOptions& config,
                  const RuntimeSlam<B>& slam, const RunRecord& record, const RunMaps& run,
                  const TrackingSummary& tracking, const TrajectoryError& error, const MotionJumps& jumps,
-                 const std::vector<LoopClosure>& loops, const std::vector<std::string>& warnings) {
+                 const DepthScale& depth_scale, const std::vector<LoopClosure>& loops,
+                 const std::vector<std::string>& warnings) {
   const std::vector<app::FrameStats>& stats = record.stats;
   Json report;
   report["program"] = defaults.program;
@@ -594,12 +629,16 @@ Json make_report(const Arguments& a, const SlamAppDefaults& defaults, const Syst
                      {"alignment", "sim3"}};
   }
   report["ate_coverage_percent"] = optional_number(error.coverage);
-  report["drift"] = {{"flagged", jumps.flagged()},
+  report["drift"] = {{"flagged", jumps.flagged() || depth_scale.change > kDepthScaleWarnAbove},
                      {"steps", jumps.steps},
                      {"median_motion_over_depth", jumps.median},
                      {"worst_ratio", jumps.worst_ratio},
                      {"worst_frame", jumps.worst_index},
-                     {"jump_frames", jumps.indices}};
+                     {"jump_frames", jumps.indices},
+                     {"depth_scale_change", depth_scale.change},
+                     {"depth_scale_windows", depth_scale.windows},
+                     {"depth_scale_largest_frame", depth_scale.largest_frame},
+                     {"depth_scale_smallest_frame", depth_scale.smallest_frame}};
   report["warnings"] = warnings;
   report["rpe"] = nullptr;
   if (const auto& rpe = error.rpe) {
@@ -633,9 +672,11 @@ bool write_results(const Arguments& a, const SlamAppDefaults& defaults, const Sy
   std::vector<std::optional<double>> motion;
   for (const app::FrameStats& s : record.stats) motion.push_back(s.motion_over_depth);
   const MotionJumps jumps = find_motion_jumps(motion);
-  add_run_warnings(warnings, config, record, run, tracking, error, jumps);
+  const DepthScale depth_scale = run_depth_scale(record.stats);
+  add_run_warnings(warnings, config, record, run, tracking, error, jumps, depth_scale);
 
-  const Json report = make_report(a, defaults, config, slam, record, run, tracking, error, jumps, loops, warnings);
+  const Json report =
+      make_report(a, defaults, config, slam, record, run, tracking, error, jumps, depth_scale, loops, warnings);
   // NaN and infinities come out as null; bytes that are not UTF-8 (a path, say) as U+FFFD.
   outputs.commit("report.json", [&](std::ostream& json) {
     json << report.dump(2, ' ', false, Json::error_handler_t::replace) << "\n";
