@@ -92,19 +92,20 @@ void check_frame_size(const cv::Mat& image, cv::Size& expected, const std::strin
   }
 }
 
+bool is_image_file(const std::string& path) {
+  static const char* const kExtensions[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm", ".webp"};
+  std::string extension = std::filesystem::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return std::find(std::begin(kExtensions), std::end(kExtensions), extension) != std::end(kExtensions);
+}
+
 std::vector<std::string> list_images(const std::string& directory) {
   require_directory(directory);
-  static const char* const kExtensions[] = {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm", ".pgm", ".webp"};
   std::vector<std::string> images;
   std::error_code error;
   for (const auto& entry : std::filesystem::directory_iterator(directory, error)) {
-    if (!entry.is_regular_file(error)) continue;
-    std::string extension = entry.path().extension().string();
-    std::transform(extension.begin(), extension.end(), extension.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (std::find(std::begin(kExtensions), std::end(kExtensions), extension) != std::end(kExtensions)) {
-      images.push_back(entry.path().string());
-    }
+    if (entry.is_regular_file(error) && is_image_file(entry.path().string())) images.push_back(entry.path().string());
   }
   if (error) throw InputError("cannot list directory: " + error.message(), directory);
   std::sort(images.begin(), images.end());

@@ -1,24 +1,16 @@
 #include "photo_textures.hpp"
 
 #include <algorithm>
-#include <array>
-#include <cctype>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "maskslam/error.hpp"
+#include "maskslam/io/file_sequence.hpp"
 #include "render_core.hpp"
 
 namespace maskslam::detail {
 namespace {
-
-bool is_image(const std::filesystem::path& file) {
-  std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const std::array<const char*, 7> kExtensions = {".jpg", ".jpeg", ".png", ".webp", ".bmp", ".tif", ".tiff"};
-  return std::any_of(kExtensions.begin(), kExtensions.end(), [&](const char* e) { return ext == e; });
-}
 
 // A crop of (cols + cols/8) x (rows + rows/8), its last eighth faded into its first along each axis, so the
 // tile repeats without a seam and without the mirror symmetry of a reflected tile.
@@ -47,7 +39,7 @@ std::vector<std::filesystem::path> photo_files(const std::vector<std::string>& p
     if (std::filesystem::is_directory(path, error)) {
       std::vector<std::filesystem::path> found;
       for (const auto& entry : std::filesystem::recursive_directory_iterator(path, error)) {
-        if (entry.is_regular_file(error) && is_image(entry.path())) found.push_back(entry.path());
+        if (entry.is_regular_file(error) && is_image_file(entry.path().string())) found.push_back(entry.path());
       }
       if (found.empty()) throw InputError("photo_textures: no image files in folder " + path);
       std::sort(found.begin(), found.end());

@@ -14,8 +14,8 @@
 
 namespace maskslam::detail {
 
-// The image files of `paths`: a file as it is, a folder's .jpg/.jpeg/.png/.webp/.bmp/.tif/.tiff files
-// (its subfolders too) in path order. Throws InputError for a path that does not exist or a folder without
+// The image files of `paths`: a file as it is, a folder's image files (is_image_file; its subfolders too)
+// in path order. Throws InputError for a path that does not exist or a folder without
 // images.
 std::vector<std::filesystem::path> photo_files(const std::vector<std::string>& paths);
 

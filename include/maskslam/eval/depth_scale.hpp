@@ -10,7 +10,6 @@
 //   std::vector<std::optional<double>> depth = ...;      // per frame: median depth it tracked, or none
 //   const DepthScale scale = depth_scale_change(depth);  // scale.change: largest smoothed depth over smallest
 
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -18,6 +17,7 @@
 #include <vector>
 
 #include "maskslam/error.hpp"
+#include "maskslam/eval/error_statistics.hpp"
 
 namespace maskslam {
 
@@ -68,11 +68,8 @@ inline DepthScale depth_scale_change(const std::vector<std::optional<double>>& d
   result.frames = values.size();
   double largest = 0.0, smallest = 0.0;
   for (std::size_t start = options.skip; start + options.window <= values.size(); start += options.stride) {
-    std::vector<double> window(values.begin() + std::ptrdiff_t(start), values.begin() + std::ptrdiff_t(start + options.window));
-    const auto middle = window.begin() + std::ptrdiff_t(window.size() / 2);
-    std::nth_element(window.begin(), middle, window.end());
-    double median = *middle;
-    if (window.size() % 2 == 0) median = 0.5 * (median + *std::max_element(window.begin(), middle));
+    const auto first = values.begin() + std::ptrdiff_t(start);
+    const double median = summarize_errors(std::vector<double>(first, first + std::ptrdiff_t(options.window)), "depth_scale_change").median;
     if (result.windows == 0 || median > largest) {
       largest = median;
       result.largest_frame = frames[start];

@@ -83,8 +83,11 @@ cv::Mat read_image(const std::string& path);
 // Throws InputError naming `source` if `image` is not of `expected` size; sets `expected` when empty.
 void check_frame_size(const cv::Mat& image, cv::Size& expected, const std::string& source);
 
-// The image files (png, jpg, jpeg, bmp, tif, tiff, ppm, pgm, webp; any case) directly in `directory`,
-// sorted by name; InputError if the directory does not exist.
+// Whether `path` names an image file by its extension: png, jpg, jpeg, bmp, tif, tiff, ppm, pgm, webp, any case.
+bool is_image_file(const std::string& path);
+
+// The image files (is_image_file) directly in `directory`, sorted by name; InputError if the directory does
+// not exist.
 std::vector<std::string> list_images(const std::string& directory);
 
 // `path` if absolute, else `directory / path`, as a string.

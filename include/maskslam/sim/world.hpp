@@ -144,8 +144,8 @@ struct WorldOptions {
   /// Driving only: strength in [0, 1] of cloud shadows drifting over the scene (the sunlit share of the light
   /// falls by up to this fraction); 0 for none.
   double cloud_shadows = 0.0;
-  /// Real photographs laid over the procedural textures: image files, or folders whose image files (.jpg,
-  /// .jpeg, .png, .webp, .bmp, .tif, .tiff, subfolders too) are taken in path order. Each surface's texture
+  /// Real photographs laid over the procedural textures: image files, or folders whose image files (.png,
+  /// .jpg, .jpeg, .bmp, .tif, .tiff, .ppm, .pgm, .webp, subfolders too) are taken in path order. Each surface's texture
   /// takes a crop of one of them, both chosen from `seed`. Empty: procedural textures only. Ground truth is
   /// unchanged; the files are read when the world is made.
   std::vector<std::string> photo_textures;
