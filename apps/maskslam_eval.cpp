@@ -1,6 +1,7 @@
 // maskslam-eval: trajectory and segmentation metrics from the command line, one line of key=value output
 // per run so that scripts can grep it. Exit codes: 0 success, 1 unusable input (InputError), 2 bad usage.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,11 +21,15 @@
 #include "maskslam/eval/jerk.hpp"
 #include "maskslam/eval/rpe.hpp"
 #include "maskslam/eval/segmentation_metrics.hpp"
+#include "maskslam/features/orb_extractor.hpp"
 #include "maskslam/io/command_line.hpp"
+#include "maskslam/io/dataset.hpp"
 #include "maskslam/io/file_sequence.hpp"
 #include "maskslam/io/settings_yaml.hpp"
 #include "maskslam/io/tum.hpp"
 #include "maskslam/io/trajectory_io.hpp"
+#include "maskslam/place/keyframe_database.hpp"
+#include "maskslam/place/vocabulary.hpp"
 #include "maskslam/segment/mask_carrier.hpp"
 
 namespace {
@@ -53,9 +58,16 @@ constexpr const char* kUsage = R"(usage:
       carries the mask of every Nth frame of a TUM folder with masks to the A frames after it and prints the
       IoU against those frames' own masks and the share of their masked pixels it covers, per age (summed
       over the folder): iou0= ... iouA= recall0= ... recallA= n=
+  maskslam-eval place VOCABULARY DATASET [--keyframe-every K] [--within W]
+      indexes every Kth frame of DATASET (tum:DIR, folder:DIR, video:FILE, ...) as a keyframe and queries the
+      vocabulary's keyframe database with each frame halfway between two keyframes, as relocalisation does;
+      a candidate is right when its frame lies within W frames of the query's (for paths that do not
+      revisit a place): top1= (share of queries whose best candidate is right) top10= (a right one among
+      the first ten, as many as relocalisation matches in full) candidates= (mean number returned)
+      margin= (mean of the best right keyframe's score over the best wrong one's; nan without wrong ones) n=
 Trajectories hold T_world_camera; TUM files carry timestamps, KITTI poses get their line index.
 Default: --align sim3 --format tum --max-diff 0.02 --delta 1 --unit frames --stencil eq23 --every 10
-         --method flow --grow 1 --ages 10.
+         --method flow --grow 1 --ages 10 --keyframe-every 10 --within 15.
 Masks are 8-bit single-channel images, 255 = positive, 0 = negative, paired by file name stem.
 )";
 
@@ -336,6 +348,61 @@ int run_carry(int argc, char** argv) {
   return 0;
 }
 
+int run_place(int argc, char** argv) {
+  const Arguments arguments = parse(argc, argv, 2, {"keyframe-every", "within"});
+  const double every = arguments.number("keyframe-every", 10);
+  const double within = arguments.number("within", 15);
+  if (every < 2 || every > 1e6 || every != std::floor(every)) {
+    throw maskslam::UsageError("--keyframe-every needs a whole number 2..1000000");
+  }
+  if (within < 0) throw maskslam::UsageError("--within needs a number >= 0");
+  const maskslam::Vocabulary vocabulary = maskslam::Vocabulary::load(arguments.positional[0]);
+  maskslam::AnySequence sequence = maskslam::open_dataset(arguments.positional[1]);
+  const maskslam::OrbExtractor extractor;
+  const auto step = static_cast<long>(every);
+  maskslam::KeyframeDatabase database;
+  std::vector<std::pair<long, maskslam::BowVector>> keyframes, queries;
+  for (long index = 0; auto frame = sequence.next(); ++index) {
+    if (index % step != 0 && index % step != step / 2) continue;
+    maskslam::BowVector bag = vocabulary.transform(extractor.extract(frame->image).descriptors);
+    if (index % step == 0) {
+      database.add(maskslam::KeyFrameId(index), bag);
+      keyframes.emplace_back(index, std::move(bag));
+    } else {
+      queries.emplace_back(index, std::move(bag));
+    }
+  }
+  if (queries.empty()) throw maskslam::InputError("fewer frames than --keyframe-every / 2 + 1", arguments.positional[1]);
+  const auto no_neighbours = [](maskslam::KeyFrameId) { return std::vector<maskslam::KeyFrameId>{}; };
+  std::size_t top1 = 0, top10 = 0, candidates = 0, margins = 0;
+  double margin_sum = 0.0;
+  for (const auto& [index, bag] : queries) {
+    // How clearly the place stands out: the best right keyframe's score over the best wrong one's.
+    double right = 0.0, wrong = 0.0;
+    for (const auto& [keyframe, keyframe_bag] : keyframes) {
+      double& best = std::abs(double(keyframe - index)) <= within ? right : wrong;
+      best = std::max(best, maskslam::bow_similarity(bag, keyframe_bag));
+    }
+    if (wrong > 0.0) {
+      margin_sum += right / wrong;
+      ++margins;
+    }
+    const auto found = database.relocalisation_candidates(bag, no_neighbours);
+    candidates += found.size();
+    for (std::size_t k = 0; k < found.size() && k < 10; ++k) {
+      if (std::abs(double(found[k].keyframe) - double(index)) > within) continue;
+      top1 += k == 0;
+      ++top10;
+      break;
+    }
+  }
+  const double n = double(queries.size());
+  print_values({{"top1", double(top1) / n}, {"top10", double(top10) / n}, {"candidates", double(candidates) / n},
+                {"margin", margins > 0 ? margin_sum / double(margins) : std::nan("")},
+                {"n", n}});
+  return 0;
+}
+
 int main(int argc, char** argv) {
   try {
     if (argc < 2) throw maskslam::UsageError("missing command");
@@ -347,6 +414,7 @@ int main(int argc, char** argv) {
     if (command == "length") return run_length(argc, argv);
     if (command == "twin") return run_twin(argc, argv);
     if (command == "carry") return run_carry(argc, argv);
+    if (command == "place") return run_place(argc, argv);
     if (command == "-h" || command == "--help" || command == "help") {
       std::cout << kUsage;
       return 0;

@@ -164,10 +164,7 @@ int main(int argc, char** argv) {
       else if (flag == "--cloud-shadows") options.cloud_shadows = maskslam::parse_number(flag, value);
       else if (flag == "--photo-strength") options.photo_strength = maskslam::parse_number(flag, value);
       else if (flag == "--photos") {
-        std::stringstream list(value);
-        for (std::string item; std::getline(list, item, ',');) {
-          if (!item.empty()) options.photo_textures.push_back(item);
-        }
+        for (std::string& path : maskslam::split_list(value)) options.photo_textures.push_back(std::move(path));
       }
       else if (flag == "--path") {
         if (value == "open") options.path = maskslam::CameraPath::Open;

@@ -112,6 +112,27 @@ std::vector<std::string> list_images(const std::string& directory) {
   return images;
 }
 
+std::vector<std::filesystem::path> image_files(const std::vector<std::string>& paths, const std::string& what) {
+  std::vector<std::filesystem::path> files;
+  for (const std::string& path : paths) {
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error)) {
+      std::vector<std::filesystem::path> found;
+      for (const auto& entry : std::filesystem::recursive_directory_iterator(path, error)) {
+        if (entry.is_regular_file(error) && is_image_file(entry.path().string())) found.push_back(entry.path());
+      }
+      if (found.empty()) throw InputError(what + ": no image files in folder " + path);
+      std::sort(found.begin(), found.end());
+      files.insert(files.end(), found.begin(), found.end());
+    } else if (std::filesystem::is_regular_file(path, error)) {
+      files.emplace_back(path);
+    } else {
+      throw InputError(what + ": no such file or folder: " + path);
+    }
+  }
+  return files;
+}
+
 std::string resolve(const std::string& directory, const std::string& path) {
   const std::filesystem::path p(path);
   return p.is_absolute() ? path : (std::filesystem::path(directory) / p).string();

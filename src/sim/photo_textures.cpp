@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <random>
 
 #include "maskslam/error.hpp"
 #include "maskslam/io/file_sequence.hpp"
@@ -32,29 +31,8 @@ cv::Mat seamless(const cv::Mat& crop, int cols, int rows) {
 
 }  // namespace
 
-std::vector<std::filesystem::path> photo_files(const std::vector<std::string>& paths) {
-  std::vector<std::filesystem::path> files;
-  for (const std::string& path : paths) {
-    std::error_code error;
-    if (std::filesystem::is_directory(path, error)) {
-      std::vector<std::filesystem::path> found;
-      for (const auto& entry : std::filesystem::recursive_directory_iterator(path, error)) {
-        if (entry.is_regular_file(error) && is_image_file(entry.path().string())) found.push_back(entry.path());
-      }
-      if (found.empty()) throw InputError("photo_textures: no image files in folder " + path);
-      std::sort(found.begin(), found.end());
-      files.insert(files.end(), found.begin(), found.end());
-    } else if (std::filesystem::is_regular_file(path, error)) {
-      files.emplace_back(path);
-    } else {
-      throw InputError("photo_textures: no such file or folder: " + path);
-    }
-  }
-  return files;
-}
-
 PhotoTextures::PhotoTextures(const WorldOptions& options)
-    : files_(photo_files(options.photo_textures)),
+    : files_(image_files(options.photo_textures, "photo_textures")),
       seed_(options.seed),
       strength_(options.photo_strength),
       replace_(options.photo_replace) {}

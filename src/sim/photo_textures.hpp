@@ -14,11 +14,6 @@
 
 namespace maskslam::detail {
 
-// The image files of `paths`: a file as it is, a folder's image files (is_image_file; its subfolders too)
-// in path order. Throws InputError for a path that does not exist or a folder without
-// images.
-std::vector<std::filesystem::path> photo_files(const std::vector<std::string>& paths);
-
 // Each texture slot of a world takes a crop of one photograph, both chosen from the world's seed and the
 // slot, so a texture does not change when another slot's does.
 class PhotoTextures {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "maskslam/error.hpp"
+#include "maskslam/io/file_sequence.hpp"
 #include "maskslam/sim/driving_world.hpp"
 #include "maskslam/sim/endoscope_world.hpp"
 #include "maskslam/sim/underwater_world.hpp"
@@ -126,7 +127,7 @@ void WorldOptions::validate() const {
   if (marine_snow < 0 || marine_snow > 20000) reject("marine_snow", marine_snow, "in [0, 20000]");
   if (!(cloud_shadows >= 0 && cloud_shadows <= 1)) reject("cloud_shadows", cloud_shadows, "in [0, 1]");
   if (!(photo_strength >= 0 && photo_strength <= 1)) reject("photo_strength", photo_strength, "in [0, 1]");
-  detail::photo_files(photo_textures);  // throws for a missing path or a folder without images
+  detail::image_files(photo_textures, "photo_textures");  // throws for a missing path or a folder without images
   // Only a bound against nonsense: whether the shifted camera stays in free space is the caller's to choose
   // (the endoscope's lumen is 4 cm across, the road several metres).
   const double offset = camera_offset.allFinite() ? camera_offset.cwiseAbs().maxCoeff() : camera_offset.sum();

@@ -127,6 +127,21 @@ code=$?
 set -e
 [ "$code" -ne 0 ] || fail "a missing vocabulary file exited with 0"
 grep -q "no_such_vocabulary.bin" "$work/bad_vocabulary" || fail "a missing vocabulary file was not named"
+# Photographs train one too: a 1280x960 image counts as itself fitted into 640x480 and, with --scales 2, as its
+# four 640x480 windows at full size; a 320x240 one is never enlarged, so it counts once.
+"$bin/maskslam-synth" --world driving --frames 1 --width 1280 --height 960 --seed 2 --out "$work/large" > /dev/null
+small=$(ls "$work/data/rgb" | head -1)
+"$bin/maskslam-vocab" --images "$work/large/rgb,$work/data/rgb/$small" --scales 2 --depth 2 --out "$work/photos.bin" \
+  > "$work/photos.stdout"
+grep -q " of 6 images;" "$work/photos.stdout" || fail "--scales 2 did not give 5 + 1 images: $(cat "$work/photos.stdout")"
+# Place recognition along the 60 frames: every query's right keyframe is among the first ten candidates.
+place=$("$bin/maskslam-eval" place "$work/vocabulary.bin" "tum:$work/data")
+case "$place" in *" top10=1 "*" n=6") ;; *) fail "maskslam-eval place: $place" ;; esac
+set +e
+"$bin/maskslam-eval" place "$work/no_such_vocabulary.bin" "tum:$work/data" > /dev/null 2> "$work/bad_place"
+code=$?
+set -e
+[ "$code" -eq 1 ] && grep -q "no_such_vocabulary.bin" "$work/bad_place" || fail "maskslam-eval place, missing vocabulary: $code"
 set +e
 "$bin/endoscope-slam" --no-such-flag > /dev/null 2> "$work/usage"
 code=$?

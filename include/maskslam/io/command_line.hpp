@@ -6,7 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <opencv2/core/types.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "maskslam/error.hpp"
 
@@ -37,6 +39,16 @@ inline int parse_integer(const std::string& flag, const std::string& value) {
     throw UsageError(flag + ": '" + value + "' is not an integer in the int range");
   }
   return static_cast<int>(number);
+}
+
+/// The non-empty items of a comma-separated list (PATH[,PATH...]).
+inline std::vector<std::string> split_list(const std::string& value) {
+  std::vector<std::string> items;
+  std::stringstream list(value);
+  for (std::string item; std::getline(list, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
 }
 
 /// WIDTHxHEIGHT in pixels, each side an integer in [min_side, max_side].

@@ -5,6 +5,7 @@
 // frame per next(), checking them against the Sequence contract (concepts/sequence.hpp).
 
 #include <cstddef>
+#include <filesystem>
 #include <optional>
 #include <opencv2/core.hpp>
 #include <string>
@@ -89,6 +90,11 @@ bool is_image_file(const std::string& path);
 // The image files (is_image_file) directly in `directory`, sorted by name; InputError if the directory does
 // not exist.
 std::vector<std::string> list_images(const std::string& directory);
+
+// The image files of `paths`: a file as it is, a folder's image files (its subfolders too, sorted), in path
+// order. InputError starting with `what` (the option's name) for a path that does not exist or a folder
+// without images.
+std::vector<std::filesystem::path> image_files(const std::vector<std::string>& paths, const std::string& what);
 
 // `path` if absolute, else `directory / path`, as a string.
 std::string resolve(const std::string& directory, const std::string& path);
