@@ -70,11 +70,11 @@ void add_images(const std::vector<std::string>& paths, int scales, const masksla
       cv::resize(image, scaled, cv::Size(), fit, fit, cv::INTER_AREA);
       const int across = (scaled.cols + kWidth - 1) / kWidth;
       const int down = (scaled.rows + kHeight - 1) / kHeight;
+      const int width = std::min(kWidth, scaled.cols);
+      const int height = std::min(kHeight, scaled.rows);
+      // Windows spread evenly from edge to edge, overlapping where the size is not a multiple.
       for (int row = 0; row < down; ++row) {
         for (int column = 0; column < across; ++column) {
-          // Windows spread evenly from edge to edge, overlapping where the size is not a multiple.
-          const int width = std::min(kWidth, scaled.cols);
-          const int height = std::min(kHeight, scaled.rows);
           const int x = across > 1 ? column * (scaled.cols - width) / (across - 1) : 0;
           const int y = down > 1 ? row * (scaled.rows - height) / (down - 1) : 0;
           descriptors.push_back(extractor.extract(scaled(cv::Rect(x, y, width, height)).clone()).descriptors);
