@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -66,6 +67,12 @@ void add_images(const std::vector<std::string>& paths, int scales, const masksla
       if (previous_fit * extractor.options().scale_factor >= 1.0) break;
       const double fit = std::min({double(kWidth << scale) / image.cols, double(kHeight << scale) / image.rows, 1.0});
       previous_fit = fit;
+      // An extreme aspect ratio would fit to zero pixels across, which OpenCV reports without the file's name.
+      if (std::lround(fit * image.cols) < 1 || std::lround(fit * image.rows) < 1) {
+        throw maskslam::InputError("is too narrow to fit inside 640x480 (" + std::to_string(image.cols) + "x" +
+                                       std::to_string(image.rows) + ")",
+                                   file.string());
+      }
       cv::Mat scaled;
       cv::resize(image, scaled, cv::Size(), fit, fit, cv::INTER_AREA);
       const int across = (scaled.cols + kWidth - 1) / kWidth;

@@ -134,6 +134,14 @@ small=$(ls "$work/data/rgb" | head -1)
 "$bin/maskslam-vocab" --images "$work/large/rgb,$work/data/rgb/$small" --scales 2 --depth 2 --out "$work/photos.bin" \
   > "$work/photos.stdout"
 grep -q " of 6 images;" "$work/photos.stdout" || fail "--scales 2 did not give 5 + 1 images: $(cat "$work/photos.stdout")"
+# An image that would fit to zero pixels across is named in the error.
+{ printf 'P5\n2000 1\n255\n'; head -c 2000 /dev/zero; } > "$work/sliver.pgm"
+set +e
+"$bin/maskslam-vocab" --images "$work/sliver.pgm" --out "$work/sliver.bin" > /dev/null 2> "$work/sliver.stderr"
+code=$?
+set -e
+[ "$code" -eq 1 ] && grep -q "sliver.pgm.*too narrow" "$work/sliver.stderr" ||
+  fail "maskslam-vocab, a 2000x1 image: $code $(cat "$work/sliver.stderr")"
 # Place recognition along the 60 frames: every query's right keyframe is among the first ten candidates.
 place=$("$bin/maskslam-eval" place "$work/vocabulary.bin" "tum:$work/data")
 case "$place" in *" top10=1 "*" n=6") ;; *) fail "maskslam-eval place: $place" ;; esac
