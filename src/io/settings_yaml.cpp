@@ -162,6 +162,8 @@ CameraSettings parse(const SettingsReader& reader) {
                "at least 0");
   read_checked(reader, "Tracker.newMapAfterLostSeconds", tracker.new_map_after_lost_seconds, at_least(0),
                "at least 0");
+  read_checked(reader, "Tracker.redundantKeyframeSkipRatio", tracker.redundant_keyframe_skip_ratio,
+               [](double v) { return v >= 0 && v <= 1; }, "between 0 and 1");
   return settings;
 }
 
@@ -235,6 +237,7 @@ std::string settings_to_string(const CameraSettings& settings) {
   stated("minLocalMapInliers", t.min_local_map_inliers);
   stated("resetWhenLostBelowKeyframes", t.reset_when_lost_below_keyframes);
   stated_real("newMapAfterLostSeconds", t.new_map_after_lost_seconds);
+  stated_real("redundantKeyframeSkipRatio", t.redundant_keyframe_skip_ratio);
   return out.str();
 }
 
@@ -261,6 +264,8 @@ SystemOptions apply_settings(const CameraSettings& settings, SystemOptions confi
   tracker.reset_when_lost_below_keyframes =
       from.reset_when_lost_below_keyframes.value_or(tracker.reset_when_lost_below_keyframes);
   tracker.new_map_after_lost_seconds = from.new_map_after_lost_seconds.value_or(tracker.new_map_after_lost_seconds);
+  tracker.redundant_keyframe_skip_ratio =
+      from.redundant_keyframe_skip_ratio.value_or(tracker.redundant_keyframe_skip_ratio);
   return config;
 }
 

@@ -297,15 +297,7 @@ void LocalMapper::cull_redundant_keyframes(KeyFrameId current) {
       const MapPointId point = kf.map_points[i];
       if (point == kNoMapPoint || !map_.has_point(point)) continue;
       ++points;
-      const int octave = kf.keypoints[i].octave;
-      int observers = 0;
-      for (const auto& [other, index] : map_.point(point).observations) {
-        if (other == id || !map_.has_keyframe(other)) continue;
-        // Only observers at the same or a finer scale make this one redundant.
-        if (map_.keyframe(other).keypoints[std::size_t(index)].octave <= octave + 1) ++observers;
-        if (observers >= 3) break;
-      }
-      redundant += observers >= 3;
+      redundant += map_.seen_at_scale(map_.point(point), kf.keypoints[i].octave, id);
     }
     if (points > 0 && redundant > options_.redundant_keyframe_ratio * points) {
       if (on_cull_) on_cull_(kf, map_);

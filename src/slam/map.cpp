@@ -366,6 +366,15 @@ void Map::follow_scale_change(const std::map<KeyFrameId, double>& before) {
   }
 }
 
+bool Map::seen_at_scale(const MapPoint& point, int octave, std::optional<KeyFrameId> except) const {
+  int observers = 0;
+  for (const auto& [keyframe, index] : point.observations) {
+    if (keyframe == except || !has_keyframe(keyframe)) continue;
+    if (this->keyframe(keyframe).keypoints[std::size_t(index)].octave <= octave + 1 && ++observers >= 3) return true;
+  }
+  return false;
+}
+
 int Map::predict_octave(const MapPoint& p, double distance) const {
   if (!(distance > 0) || !(p.max_distance > 0)) return 0;
   // The tolerance keeps a distance exactly at a level's boundary on that level despite rounding in log.

@@ -69,6 +69,8 @@ void SystemOptions::validate() const {
   require(t.falling_keyframe_ratio >= 0 && t.falling_keyframe_ratio <= 1, "tracker.falling_keyframe_ratio",
           t.falling_keyframe_ratio, "in [0, 1]");
   require(t.scarce_keyframe_tracked >= 0, "tracker.scarce_keyframe_tracked", t.scarce_keyframe_tracked, ">= 0");
+  require(t.redundant_keyframe_skip_ratio >= 0 && t.redundant_keyframe_skip_ratio <= 1,
+          "tracker.redundant_keyframe_skip_ratio", t.redundant_keyframe_skip_ratio, "in [0, 1]");
   require(t.reset_when_lost_below_keyframes >= 0, "tracker.reset_when_lost_below_keyframes",
           t.reset_when_lost_below_keyframes, ">= 0");
   require(t.new_map_after_lost_seconds >= 0 && std::isfinite(t.new_map_after_lost_seconds),

@@ -590,7 +590,35 @@ Tracker::KeyframeNeed Tracker::need_keyframe(const Frame& frame, bool mapper_idl
   const bool weak = (running_out || tracked < options.keyframe_tracked_ratio * reference_points) &&
                     tracked > options.min_keyframe_tracked;
   if (!weak) return KeyframeNeed::None;
+  if (!running_out && options.redundant_keyframe_skip_ratio > 0 && revisiting(frame) &&
+      redundant_tracked(frame) > options.redundant_keyframe_skip_ratio * tracked) {
+    return KeyframeNeed::None;
+  }
   return timeout || mapper_idle ? KeyframeNeed::Now : KeyframeNeed::WhenMapperFree;
+}
+
+bool Tracker::revisiting(const Frame& frame) const {
+  std::vector<KeyFrameId> ages;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const MapPointId point = frame.map_points[i];
+    if (point != kNoMapPoint && !frame.outlier[i] && map_.has_point(point)) {
+      ages.push_back(map_.next_keyframe_id() - map_.point(point).first_keyframe);
+    }
+  }
+  if (ages.empty()) return false;
+  const auto median = ages.begin() + std::ptrdiff_t(ages.size() / 2);
+  std::nth_element(ages.begin(), median, ages.end());
+  return *median > KeyFrameId(options_.mapper.local_window);
+}
+
+int Tracker::redundant_tracked(const Frame& frame) const {
+  int redundant = 0;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    const MapPointId point = frame.map_points[i];
+    if (point == kNoMapPoint || frame.outlier[i] || !map_.has_point(point)) continue;
+    redundant += map_.seen_at_scale(map_.point(point), frame.keypoints[i].octave);
+  }
+  return redundant;
 }
 
 SE3d Tracker::offset_now(const FrameRecord& record, const KeyFrame& reference) {

@@ -209,13 +209,15 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
                                                          "Camera.fps: 15\nORBextractor.nFeatures: 1500\n"
                                                          "Tracker.initSearchRadius: 30\nTracker.initMinPoints: 60\n"
                                                          "Tracker.localMapRadius: 2.5\nTracker.resetWhenLostBelowKeyframes: 0\n"
-                                                         "Tracker.newMapAfterLostSeconds: 2.5\n",
+                                                         "Tracker.newMapAfterLostSeconds: 2.5\n"
+                                                         "Tracker.redundantKeyframeSkipRatio: 0.75\n",
                                                      "cam.yaml");
   CHECK(s.tracker.init_search_radius == 30.0);
   CHECK(s.tracker.init_min_points == 60);
   CHECK(s.tracker.local_map_radius == 2.5);
   CHECK(s.tracker.reset_when_lost_below_keyframes == 0);
   CHECK(s.tracker.new_map_after_lost_seconds == 2.5);
+  CHECK(s.tracker.redundant_keyframe_skip_ratio == 0.75);
   CHECK_FALSE(s.tracker.init_min_matches);
   CHECK_FALSE(s.tracker.motion_model_radius);
 
@@ -230,6 +232,7 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK(config.tracker.local_map_radius == 2.5f);
   CHECK(config.tracker.reset_when_lost_below_keyframes == 0);
   CHECK(config.tracker.new_map_after_lost_seconds == 2.5);
+  CHECK(config.tracker.redundant_keyframe_skip_ratio == 0.75);
   CHECK(config.tracker.init_min_matches == 77);  // unstated: the preset's
   CHECK(config.tracker.motion_model_radius == preset.tracker.motion_model_radius);
   CHECK_NOTHROW(config.validate());
@@ -240,6 +243,7 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK(again.tracker.local_map_radius == 2.5);
   CHECK(again.tracker.reset_when_lost_below_keyframes == 0);
   CHECK(again.tracker.new_map_after_lost_seconds == 2.5);
+  CHECK(again.tracker.redundant_keyframe_skip_ratio == 0.75);
   CHECK_FALSE(again.tracker.init_min_matches);
 
   CHECK_THAT(settings_error(kMinimal + "Tracker.initSearchRadius: 0\n"), Catch::Contains("Tracker.initSearchRadius must be positive"));
@@ -253,4 +257,8 @@ TEST_CASE("Settings: Tracker keys are read, checked, written back and laid over 
   CHECK_THAT(settings_error(kMinimal + "Tracker.motionModelRadius: .inf\n"), Catch::Contains("Tracker.motionModelRadius must be finite"));
   CHECK_THAT(settings_error(kMinimal + "Tracker.newMapAfterLostSeconds: -1\n"),
              Catch::Contains("Tracker.newMapAfterLostSeconds must be at least 0"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.redundantKeyframeSkipRatio: 1.5\n"),
+             Catch::Contains("Tracker.redundantKeyframeSkipRatio must be between 0 and 1"));
+  CHECK_THAT(settings_error(kMinimal + "Tracker.redundantKeyframeSkipRatio: .nan\n"),
+             Catch::Contains("Tracker.redundantKeyframeSkipRatio"));
 }

@@ -321,8 +321,9 @@ TEST_CASE("Loop closing: lap after lap, the map is re-used and only true loops c
   }
   CHECK(laps.tracked_after_init >= laps.frames_after_init - 2);
   CHECK(ate_rmse(laps) < 0.01 * lap.lap_length());
-  // The last lap observes the map the first laps made, and adds few keyframes of its own.
+  // The last lap observes the map the first laps made, and adds few keyframes of its own: 18 to the first
+  // lap's 108 with the preset's redundant-keyframe rule, 31 without it (TrackerOptions::redundant_keyframe_skip_ratio).
   CHECK(laps.last_lap_old_points > 0.8);
   const std::size_t first_lap = laps.keyframes_at_lap[1];
-  CHECK(laps.keyframes_at_lap[kLaps] - laps.keyframes_at_lap[kLaps - 1] < first_lap / 2);
+  CHECK(laps.keyframes_at_lap[kLaps] - laps.keyframes_at_lap[kLaps - 1] < first_lap / 4);
 }

@@ -218,6 +218,8 @@ TEST_CASE("System rejects an out-of-range configuration or a missing vocabulary 
              Contains("tracker.falling_keyframe_ratio must be in [0, 1], got 1.5"));
   CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.scarce_keyframe_tracked = -1; }),
              Contains("tracker.scarce_keyframe_tracked must be >= 0, got -1"));
+  CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.redundant_keyframe_skip_ratio = 1.5; }),
+             Contains("tracker.redundant_keyframe_skip_ratio must be in [0, 1], got 1.5"));
   CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.new_map_after_lost_seconds = -1; }),
              Contains("tracker.new_map_after_lost_seconds must be >= 0 and finite, got -1"));
   CHECK_THAT(message_for([](SystemOptions& c) { c.tracker.local_map_match_ratio = 0; }),
@@ -283,6 +285,35 @@ TEST_CASE("A frame tracking fewer points than scarce_keyframe_tracked gets a key
   const auto [every, every_tracked] = keyframe_frames(1'000'000);
   CHECK(every.size() == std::size_t(every_tracked));
   CHECK(every.size() > 4 * spaced.size());
+}
+
+TEST_CASE("Redundant keyframes are skipped on revisits only: along an open path the run is bit for bit the same",
+          "[system]") {
+  // Slow exploration looks redundant too: on the underwater open path most frames that would make a keyframe
+  // track points each seen by three keyframes, and skipping them doubled the ATE (docs/slam.md). A skip ratio
+  // of 0.01 skips every such frame the revisit test lets through, so any frame it took for a revisit would show.
+  for (const char* name : {"underwater", "endoscope"}) {
+    const World world = make_world(name, small_world(150, true));
+    const auto run = [&](double skip_ratio) {
+      SystemOptions config = deterministic_config(world);
+      config.tracker.redundant_keyframe_skip_ratio = skip_ratio;
+      System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
+      SyntheticSequence sequence(world);
+      std::size_t keyframes = 0;
+      while (auto frame = sequence.next()) keyframes += slam.track(*frame).new_keyframe;
+      slam.finish();
+      return std::pair{slam.trajectory(), keyframes};
+    };
+    const auto [off, off_keyframes] = run(0.0);
+    const auto [eager, eager_keyframes] = run(0.01);
+    INFO(name << ": " << off_keyframes << " keyframes without the rule, " << eager_keyframes << " with it");
+    CHECK(off_keyframes > 10);
+    CHECK(eager_keyframes == off_keyframes);
+    REQUIRE(eager.size() == off.size());
+    for (std::size_t i = 0; i < off.size(); ++i) {
+      CHECK(eager[i].T_world_camera.matrix() == off[i].T_world_camera.matrix());
+    }
+  }
 }
 
 TEST_CASE("TrackResult reports the local map a frame was tracked against", "[system]") {

@@ -59,6 +59,7 @@ struct TrackerSettings {
   std::optional<int> min_local_map_inliers;
   std::optional<int> reset_when_lost_below_keyframes;
   std::optional<double> new_map_after_lost_seconds;
+  std::optional<double> redundant_keyframe_skip_ratio;
 };
 
 /// A camera and how to read its images. camera.width and camera.height are 0 when the file does not

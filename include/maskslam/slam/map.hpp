@@ -87,6 +87,9 @@ class Map {
   /// multiplies each keyframe's geometry_scale by the ratio of its median depth now to `before`'s, the
   /// change of scale the correction made around it. Keyframes without a depth then or now keep theirs.
   void follow_scale_change(const std::map<KeyFrameId, double>& before);
+  /// Whether three keyframes other than `except` observe the point at pyramid level `octave` + 1 or finer: the
+  /// culler's test of a redundant observation (ORB-SLAM's), which the tracker's keyframe rule shares.
+  bool seen_at_scale(const MapPoint& point, int octave, std::optional<KeyFrameId> except = {}) const;
   /// The pyramid level at which a point at `distance` metres is expected to be detected.
   int predict_octave(const MapPoint& point, double distance) const;
 

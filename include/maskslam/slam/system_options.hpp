@@ -68,6 +68,12 @@ struct TrackerOptions {
   /// and however recent the last one is (0 = off), for thin static areas a mask leaves; ORB-SLAM3 uses 75 for
   /// inertial monocular, which kept wrong maps fed here (docs/slam.md).
   int scarce_keyframe_tracked = 50;
+  /// Back in a place mapped before (most tracked points first mapped over MapperOptions::local_window
+  /// keyframes ago), a frame whose tracked points are, by more than this fraction, each seen by three keyframes
+  /// at its scale or finer is not made a keyframe unless the falling or scarce rule fires: the culler would
+  /// find it redundant but for the points it adds beside the old ones, and the map would grow on every lap.
+  /// 0 = off.
+  double redundant_keyframe_skip_ratio = 0.9;
   /// While the map has at most this many keyframes, losing track resets it and initialisation restarts.
   int reset_when_lost_below_keyframes = 5;
   /// A larger map that relocalisation has failed to find for this long (seconds of frame time) is set
@@ -81,7 +87,8 @@ struct MapperOptions {
   /// Keyframes paired with a new keyframe for triangulation and point fusion.
   int triangulation_neighbours = 10;
   int fusion_neighbours = 10;
-  /// Largest local bundle-adjustment window (the new keyframe and its best covisible ones).
+  /// Largest local bundle-adjustment window (the new keyframe and its best covisible ones); also the age in
+  /// keyframes that marks a revisit for TrackerOptions::redundant_keyframe_skip_ratio.
   int local_window = 15;
   /// A point is culled when found in fewer than this fraction of the frames that should have seen it.
   double min_found_ratio = 0.25;

@@ -107,6 +107,11 @@ class Tracker {
   void discard_outliers(Frame& frame);
   enum class KeyframeNeed { None, Now, WhenMapperFree };
   KeyframeNeed need_keyframe(const Frame& frame, bool mapper_idle) const;
+  /// Whether most of the frame's points were first mapped more than a local-BA window of keyframes ago: the
+  /// camera is back in a place mapped before, not at the edge of the map it is extending, whose points are young.
+  bool revisiting(const Frame& frame) const;
+  /// The frame's inlier points that Map::seen_at_scale calls redundant at their keypoints' levels.
+  int redundant_tracked(const Frame& frame) const;
   double scale(int octave) const;
 
   Map& map_;
