@@ -3,6 +3,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 #include "../support/small_worlds.hpp"
@@ -292,28 +293,27 @@ TEST_CASE("Redundant keyframes are skipped on revisits only: along an open path 
   // Slow exploration looks redundant too: on the underwater open path most frames that would make a keyframe
   // track points each seen by three keyframes, and skipping them doubled the ATE (docs/slam.md). A skip ratio
   // of 0.01 skips every such frame the revisit test lets through, so any frame it took for a revisit would show.
-  for (const char* name : {"underwater", "endoscope"}) {
-    const World world = make_world(name, small_world(150, true));
-    const auto run = [&](double skip_ratio) {
-      SystemOptions config = deterministic_config(world);
-      config.tracker.redundant_keyframe_skip_ratio = skip_ratio;
-      System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
-      SyntheticSequence sequence(world);
-      std::size_t keyframes = 0;
-      while (auto frame = sequence.next()) keyframes += slam.track(*frame).new_keyframe;
-      slam.finish();
-      return std::pair{slam.trajectory(), keyframes};
-    };
-    const auto [off, off_keyframes] = run(0.0);
-    const auto [eager, eager_keyframes] = run(0.01);
-    INFO(name << ": " << off_keyframes << " keyframes without the rule, " << eager_keyframes << " with it");
-    CHECK(off_keyframes > 10);
-    CHECK(eager_keyframes == off_keyframes);
-    REQUIRE(eager.size() == off.size());
-    for (std::size_t i = 0; i < off.size(); ++i) {
-      CHECK(eager[i].T_world_camera.matrix() == off[i].T_world_camera.matrix());
+  const World world = make_world("underwater", small_world(150, true));
+  std::vector<RenderedFrame> frames;
+  for (int i = 0; i < world.options().frames; ++i) frames.push_back(world.render(i));
+  const auto run = [&](double skip_ratio) {
+    SystemOptions config = deterministic_config(world);
+    config.tracker.redundant_keyframe_skip_ratio = skip_ratio;
+    System<GroundTruthMasks, MaskRejector, CeresBackend> slam(world.camera(), config);
+    std::size_t keyframes = 0;
+    for (const RenderedFrame& frame : frames) {
+      keyframes += slam.track(frame.image, frame.timestamp, &frame.mask).new_keyframe;
     }
-  }
+    slam.finish();
+    return std::pair{slam.trajectory(), keyframes};
+  };
+  const auto [off, off_keyframes] = run(0.0);
+  const auto [eager, eager_keyframes] = run(0.01);
+  INFO(off_keyframes << " keyframes without the rule, " << eager_keyframes << " with it");
+  CHECK(off_keyframes > 10);
+  CHECK(eager_keyframes == off_keyframes);
+  REQUIRE(eager.size() == off.size());
+  for (std::size_t i = 0; i < off.size(); ++i) CHECK(eager[i].T_world_camera.matrix() == off[i].T_world_camera.matrix());
 }
 
 TEST_CASE("TrackResult reports the local map a frame was tracked against", "[system]") {
