@@ -89,7 +89,9 @@ cv::Mat tileable_noise(int size, int cells, std::mt19937& rng) {
   const int scale = size / cells;
   cv::Mat up;
   cv::resize(padded, up, cv::Size(padded.cols * scale, padded.rows * scale), 0, 0, cv::INTER_CUBIC);
-  return up(cv::Rect(kPad * scale, kPad * scale, size, size)).clone();
+  // A view, not a copy: the textures' octaves are up to 2048x2048 floats, and copying each was a fifth of a
+  // world's construction (most of it page faults under ASan).
+  return up(cv::Rect(kPad * scale, kPad * scale, size, size));
 }
 
 cv::Mat tileable_fractal(int size, int base_cells, int octaves, std::mt19937& rng) {
@@ -110,7 +112,7 @@ cv::Mat wrap_blur(const cv::Mat& image, double sigma) {
   cv::Mat padded;
   cv::copyMakeBorder(image, padded, pad, pad, pad, pad, cv::BORDER_WRAP);
   cv::GaussianBlur(padded, padded, cv::Size(), sigma);
-  return padded(cv::Rect(pad, pad, image.cols, image.rows)).clone();
+  return padded(cv::Rect(pad, pad, image.cols, image.rows));  // a view, as tileable_noise's
 }
 
 void intersect_solid(const Solid& solid, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,

@@ -71,7 +71,8 @@ class MipTexture {
   double texels_per_metre_ = 1.0;
 };
 
-// Tileable value noise in [0, 1]: a random grid of cells x cells, upsampled bicubically with wrap-around.
+// Tileable value noise in [0, 1]: a random grid of cells x cells, upsampled bicubically with wrap-around
+// (a view into the padded upsampled buffer, as wrap_blur's result is into its padded one).
 cv::Mat tileable_noise(int size, int cells, std::mt19937& rng);
 // Sum of octaves of tileable_noise, weights halving, normalised to [0, 1].
 cv::Mat tileable_fractal(int size, int base_cells, int octaves, std::mt19937& rng);

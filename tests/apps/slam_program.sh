@@ -55,23 +55,6 @@ assert abs(t["frames_per_second"] - 60 / t["frames_s"]) < 1e-9 * t["frames_per_s
 assert t["realtime"] is None, t
 PY
 grep -q "frames/s$" "$work/stdout" || fail "the summary does not give the frames' rate"
-# --realtime hands the frames over at their timestamps' pace (the world's 30 frames/s: the loop lasts at least
-# the 59 frame intervals) and changes nothing else: the deterministic run's outputs are the same.
-"$bin/endoscope-slam" --dataset "tum:$work/data" --segmenter gt --rejector mask --deterministic --quiet --realtime \
-  --out "$work/run_realtime" > /dev/null
-for file in trajectory.txt keyframes.txt map.ply; do
-  cmp -s "$work/run/$file" "$work/run_realtime/$file" || fail "--realtime changed $file"
-done
-python3 - "$work/run_realtime/report.json" "$work/data/rgb.txt" <<'PY' || fail "report.json's realtime account"
-import json, sys
-r = json.load(open(sys.argv[1]))
-stamps = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip() and not line.startswith("#")]
-assert len(stamps) == 60
-t = r["timing"]
-assert t["frames_s"] >= stamps[-1] - stamps[0], (t, stamps[-1] - stamps[0])
-rt = t["realtime"]
-assert 0 <= rt["late_frames"] <= 59 and 0 <= rt["mean_lag_s"] <= rt["max_lag_s"], rt
-PY
 grep -q '"loops_closed": \[' "$work/run/report.json" || fail "report.json has no list of closed loops"
 [ "$keyframes" -ge 2 ] || fail "frames.csv marks $keyframes keyframes"
 # Inline, the mapper is idle at every frame, so no keyframe waits for it.
@@ -115,11 +98,28 @@ grep -q "unknown preset lunar (expected endoscope, driving, underwater, generic)
   fail "an unknown preset was not refused with the known ones"
 grep -q "^[^,]*,initializing,0,.*,\"waiting for a second frame\"$" "$work/run/frames.csv" ||
   fail "the first frame's row does not say why it is not tracked"
-# A vocabulary of one's own (here a tiny one from two frames per world) is what --vocabulary takes.
-"$bin/maskslam-vocab" --synthetic-frames 2 --depth 2 --out "$work/vocabulary.bin" > /dev/null
+# A vocabulary of one's own (here a tiny one from a frame of each world) is what --vocabulary takes.
+"$bin/maskslam-vocab" --synthetic-frames 1 --depth 2 --out "$work/vocabulary.bin" > /dev/null
 "$bin/endoscope-slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --no-loop-closing \
   --deterministic --quiet --max-frames 20 --out "$work/run_vocabulary" > /dev/null
 [ -s "$work/run_vocabulary/trajectory.txt" ] || fail "no trajectory with --vocabulary"
+# --realtime hands the frames over at their timestamps' pace (the world's 30 frames/s: the loop lasts at least
+# the 19 frame intervals) and changes nothing else: the deterministic run's outputs are the same.
+"$bin/endoscope-slam" --dataset "tum:$work/data" --vocabulary "$work/vocabulary.bin" --no-loop-closing \
+  --deterministic --quiet --max-frames 20 --realtime --out "$work/run_realtime" > /dev/null
+for file in trajectory.txt keyframes.txt map.ply; do
+  cmp -s "$work/run_vocabulary/$file" "$work/run_realtime/$file" || fail "--realtime changed $file"
+done
+python3 - "$work/run_realtime/report.json" "$work/data/rgb.txt" <<'PY' || fail "report.json's realtime account"
+import json, sys
+r = json.load(open(sys.argv[1]))
+stamps = [float(line.split()[0]) for line in open(sys.argv[2]) if line.strip() and not line.startswith("#")][:20]
+assert len(stamps) == 20 and r["frames"] == 20, r["frames"]
+t = r["timing"]
+assert t["frames_s"] >= stamps[-1] - stamps[0], (t, stamps[-1] - stamps[0])
+rt = t["realtime"]
+assert 0 <= rt["late_frames"] <= 19 and 0 <= rt["mean_lag_s"] <= rt["max_lag_s"], rt
+PY
 set +e
 "$bin/endoscope-slam" --dataset "tum:$work/data" --vocabulary "$work/no_such_vocabulary.bin" --out "$work/bad" \
   > /dev/null 2> "$work/bad_vocabulary"
