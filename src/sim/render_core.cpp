@@ -89,7 +89,7 @@ cv::Mat tileable_noise(int size, int cells, std::mt19937& rng) {
   const int scale = size / cells;
   cv::Mat up;
   cv::resize(padded, up, cv::Size(padded.cols * scale, padded.rows * scale), 0, 0, cv::INTER_CUBIC);
-  // A view, not a copy: the textures' octaves are up to 2048x2048 floats, and copying each was a fifth of a
+  // A view, not a copy: the textures' octaves are up to 2048x2048 floats, and copying each was a quarter of a
   // world's construction (most of it page faults under ASan).
   return up(cv::Rect(kPad * scale, kPad * scale, size, size));
 }
