@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 #include <numeric>
-#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <queue>
 #include <string>
 
 #include "maskslam/error.hpp"
+#include "maskslam/features/fast_cells.hpp"
 #include "../parallel_for.hpp"
 
 namespace maskslam {
@@ -87,8 +87,6 @@ constexpr std::array<int, 256 * 4> kBriefPattern = {
 // clang-format on
 
 constexpr int kHalfPatch = kOrbPatchSize / 2;
-// FAST tests a ring of radius 3, so a cell is searched with this much image around it.
-constexpr int kFastRing = 3;
 
 // Half-widths of the orientation disc: the integer points with u^2 + v^2 <= r(r + 1), i.e. inside radius
 // r + 1/2. The set is symmetric under swapping u and v, so under a 90-degree image rotation the centroid
@@ -182,20 +180,10 @@ bool covered(const MaskIndex& mask, const OrbDetection::Cell& cell, double scale
                            static_cast<int>(std::ceil((cell.y1 - 1) * scale)) + 1);
 }
 
-// FAST corners of `cell` in level coordinates, the detector seeing kFastRing pixels of context on every side.
-std::vector<cv::KeyPoint> fast_in_cell(const cv::Mat& level, const OrbDetection::Cell& cell, int threshold) {
-  const cv::Mat view = level(cv::Range(cell.y0 - kFastRing, cell.y1 + kFastRing),
-                             cv::Range(cell.x0 - kFastRing, cell.x1 + kFastRing));
-  std::vector<cv::KeyPoint> corners;
-  cv::FAST(view, corners, threshold, true);
-  const cv::Point2f offset(static_cast<float>(cell.x0 - kFastRing), static_cast<float>(cell.y0 - kFastRing));
-  for (cv::KeyPoint& corner : corners) corner.pt += offset;
-  return corners;
-}
+cv::Rect to_rect(const OrbDetection::Cell& cell) { return {cell.x0, cell.y0, cell.x1 - cell.x0, cell.y1 - cell.y0}; }
 
-// The level's cells, each searched at ini_th_fast unless the mask covers it.
-std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, double scale, const MaskIndex& mask,
-                                             const OrbExtractorOptions& options) {
+// The level's cells, each with its FAST corners at ini_th_fast.
+std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, const OrbExtractorOptions& options) {
   std::vector<OrbDetection::Cell> cells;
   const DetectionArea area = detection_area(level);
   if (area.empty()) return cells;
@@ -203,6 +191,7 @@ std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, double scale,
   const int height = area.y1 - area.y0;
   const int n_cols = std::max(1, cvRound(static_cast<double>(width) / options.cell_size));
   const int n_rows = std::max(1, cvRound(static_cast<double>(height) / options.cell_size));
+  const CellFast fast(level, cv::Rect(area.x0, area.y0, width, height), options.ini_th_fast);
   for (int row = 0; row < n_rows; ++row) {
     for (int col = 0; col < n_cols; ++col) {
       OrbDetection::Cell cell;
@@ -210,10 +199,7 @@ std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, double scale,
       cell.x1 = area.x0 + width * (col + 1) / n_cols;
       cell.y0 = area.y0 + height * row / n_rows;
       cell.y1 = area.y0 + height * (row + 1) / n_rows;
-      if (!covered(mask, cell, scale)) {
-        cell.corners = fast_in_cell(level, cell, options.ini_th_fast);
-        cell.searched = true;
-      }
+      cell.corners = fast.corners(to_rect(cell));
       cells.push_back(std::move(cell));
     }
   }
@@ -228,8 +214,7 @@ struct LevelCorners {
 };
 
 // The level's unmasked corners, cell by cell: those found at ini_th_fast, or, in a cell where the mask leaves
-// none of them, those found at min_th_fast. A covered cell that detect() skipped is searched here only to
-// count its corners, so that the counts do not depend on whether detect() saw the mask.
+// none of them, those found at min_th_fast.
 LevelCorners unmasked_corners(const cv::Mat& level, const std::vector<OrbDetection::Cell>& cells, double scale,
                               const MaskIndex& mask, const OrbExtractorOptions& options) {
   LevelCorners out;
@@ -241,17 +226,15 @@ LevelCorners unmasked_corners(const cv::Mat& level, const std::vector<OrbDetecti
     return out.unmasked.size() - before;
   };
   for (const OrbDetection::Cell& cell : cells) {
-    std::vector<cv::KeyPoint> searched_here;
-    if (!cell.searched) searched_here = fast_in_cell(level, cell, options.ini_th_fast);
-    const std::vector<cv::KeyPoint>& found = cell.searched ? cell.corners : searched_here;
-    out.detected += static_cast<int>(found.size());
+    out.detected += static_cast<int>(cell.corners.size());
     if (covered(mask, cell, scale)) {
-      out.masked += static_cast<int>(found.size());
+      out.masked += static_cast<int>(cell.corners.size());
       continue;
     }
-    const std::size_t appended = append_unmasked(found);
-    out.masked += static_cast<int>(found.size() - appended);
-    if (appended == 0) append_unmasked(fast_in_cell(level, cell, options.min_th_fast));
+    const std::size_t appended = append_unmasked(cell.corners);
+    out.masked += static_cast<int>(cell.corners.size() - appended);
+    // Searched again alone: one pass over the level at min_th_fast costs more than the few cells it serves.
+    if (appended == 0) append_unmasked(CellFast(level, to_rect(cell), options.min_th_fast).corners(to_rect(cell)));
   }
   return out;
 }
@@ -606,12 +589,13 @@ OrbExtractor::OrbExtractor(const Options& options) : options_(options) {
 }
 
 OrbFeatures OrbExtractor::extract(const cv::Mat& image, const cv::Mat& mask) const {
-  return extract(detect(image, mask), mask);
-}
-
-OrbDetection OrbExtractor::detect(const cv::Mat& image, const cv::Mat& mask) const {
   check_image(image);
   check_mask(mask, image.size());
+  return extract(detect(image), mask);
+}
+
+OrbDetection OrbExtractor::detect(const cv::Mat& image) const {
+  check_image(image);
   OrbDetection detection;
   detection.image_size = image.size();
   const std::size_t n_levels = scales_.size();
@@ -619,13 +603,12 @@ OrbDetection OrbExtractor::detect(const cv::Mat& image, const cv::Mat& mask) con
   if (image.type() == CV_8UC3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
   build_pyramid(gray, scales_, detection.pyramid);
   const std::vector<cv::Mat>& pyramid = detection.pyramid;
-  const MaskIndex mask_index(mask);
   detection.smoothed.resize(n_levels);
   detection.cells.resize(n_levels);
   for_each_level(options_.parallel_levels, n_levels, [&](std::size_t level) {
     if (pyramid[level].empty()) return;
     detection.smoothed[level] = smooth_for_orb(pyramid[level]);
-    detection.cells[level] = detect_cells(pyramid[level], scales_[level], mask_index, options_);
+    detection.cells[level] = detect_cells(pyramid[level], options_);
   });
   return detection;
 }

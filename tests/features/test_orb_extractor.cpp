@@ -354,10 +354,6 @@ TEST_CASE("A detection finished with the mask gives the features of masked extra
   // System detects while the segmenter works, and finishes once the mask is there.
   CHECK(same_features(extractor.extract(extractor.detect(image), mask), masked));
   CHECK(same_features(extractor.extract(extractor.detect(image)), extractor.extract(image)));
-  // A detection that spared another mask's cells searches them when it is finished.
-  cv::Mat other(kVga, CV_8UC1, cv::Scalar(0));
-  other(cv::Rect(300, 0, 340, 480)).setTo(255);
-  CHECK(same_features(extractor.extract(extractor.detect(image, other), mask), masked));
   // The fill acts in the second half only, so it keeps that equality.
   const OrbExtractor filled(with([](OrbExtractorOptions& o) { o.mask_fill = true; }));
   CHECK(same_features(filled.extract(filled.detect(image), mask), filled.extract(image, mask)));

@@ -10,8 +10,8 @@
 // Per pyramid level the image is cut into cells of `cell_size` pixels; FAST runs in each cell with
 // `ini_th_fast` and, where a cell yields nothing, again with `min_th_fast`. A quadtree then keeps the
 // strongest corner of each of N regions so the features cover the image evenly; N per level is geometric in
-// the scale (coarse levels hold less image). Cells wholly inside the mask are not searched, corners whose
-// FAST ring (3 pixels of their level) touches a masked pixel are dropped, and a level that cannot fill its
+// the scale (coarse levels hold less image). Corners in cells wholly inside the mask, and corners whose
+// FAST ring (3 pixels of their level) touches a masked pixel, are dropped, and a level that cannot fill its
 // share hands the rest to the other levels, so the total stays close to n_features when part of the image
 // is masked (ORB-SLAM2/3 accept a mask and ignore it). Orientation is the intensity centroid of a radius-15
 // disc; descriptors are rBRIEF (the 256 learned pairs of Rublee et al.) on the level image smoothed with a
@@ -38,8 +38,8 @@ struct OrbFeatures {
   /// CV_8UC1, keypoints.size() rows of kOrbDescriptorBytes; empty when there are no keypoints.
   cv::Mat descriptors;
   /// FAST corners found at ini_th_fast over all levels, and how many of them the mask removed (in a cell it
-  /// covers, or with a masked pixel within mask_support_radius), whether or not detect() saw the mask: what
-  /// the mask cost before the budget went elsewhere. Corners found again at min_th_fast are not counted.
+  /// covers, or with a masked pixel within mask_support_radius): what the mask cost before the budget went
+  /// elsewhere. Corners found again at min_th_fast are not counted.
   int corners_detected = 0;
   int corners_masked = 0;
 };
@@ -86,11 +86,9 @@ struct OrbExtractorOptions {
 /// mask (OrbExtractor::extract(detection, mask)): the features are those extract(image, mask) gives, bit for
 /// bit, since the mask acts only after detection (corners dropped, fallback thresholds, budgets).
 struct OrbDetection {
-  /// A FAST cell, [x0, x1) x [y0, y1) in its level's pixels; `searched` is false when detect() skipped it
-  /// because its mask covered it.
+  /// A FAST cell, [x0, x1) x [y0, y1) in its level's pixels, and its corners at ini_th_fast (CellFast).
   struct Cell {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-    bool searched = false;
     std::vector<cv::KeyPoint> corners;
   };
   cv::Size image_size;
@@ -111,9 +109,8 @@ class OrbExtractor {
   /// Throws InputError for an empty image, another type, or a mask of another size or type. A blank or
   /// fully masked image yields no features.
   OrbFeatures extract(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
-  /// The mask-free half of extract(image, mask); a mask, if given, only spares the cells it covers. Same
-  /// input checks as extract.
-  OrbDetection detect(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
+  /// The mask-free half of extract(image, mask). Same image checks as extract.
+  OrbDetection detect(const cv::Mat& image) const;
   /// Finishes a detection of this extractor with the rejection mask (empty or CV_8UC1 of the image's size).
   /// Throws InputError for a detection made with another number of levels or a mask of another size or type.
   OrbFeatures extract(const OrbDetection& detection, const cv::Mat& mask = cv::Mat()) const;
