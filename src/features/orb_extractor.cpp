@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <queue>
 #include <string>
@@ -182,6 +183,17 @@ bool covered(const MaskIndex& mask, const OrbDetection::Cell& cell, double scale
 
 cv::Rect to_rect(const OrbDetection::Cell& cell) { return {cell.x0, cell.y0, cell.x1 - cell.x0, cell.y1 - cell.y0}; }
 
+// FAST corners of `cell` alone at `threshold`, in level coordinates: cv::FAST on the cell and a 3-pixel ring.
+std::vector<cv::KeyPoint> fast_in_cell(const cv::Mat& level, const OrbDetection::Cell& cell, int threshold) {
+  constexpr int ring = 3;
+  std::vector<cv::KeyPoint> corners;
+  cv::FAST(level(cv::Range(cell.y0 - ring, cell.y1 + ring), cv::Range(cell.x0 - ring, cell.x1 + ring)), corners,
+           threshold, true);
+  const cv::Point2f offset(static_cast<float>(cell.x0 - ring), static_cast<float>(cell.y0 - ring));
+  for (cv::KeyPoint& corner : corners) corner.pt += offset;
+  return corners;
+}
+
 // The level's cells, each with its FAST corners at ini_th_fast.
 std::vector<OrbDetection::Cell> detect_cells(const cv::Mat& level, const OrbExtractorOptions& options) {
   std::vector<OrbDetection::Cell> cells;
@@ -233,8 +245,9 @@ LevelCorners unmasked_corners(const cv::Mat& level, const std::vector<OrbDetecti
     }
     const std::size_t appended = append_unmasked(cell.corners);
     out.masked += static_cast<int>(cell.corners.size() - appended);
-    // Searched again alone: one pass over the level at min_th_fast costs more than the few cells it serves.
-    if (appended == 0) append_unmasked(CellFast(level, to_rect(cell), options.min_th_fast).corners(to_rect(cell)));
+    // Searched again alone, by cv::FAST on the cell itself (what CellFast reproduces): one pass over the level
+    // at min_th_fast costs more than the few cells it serves, and for one cell CellFast's index only adds.
+    if (appended == 0) append_unmasked(fast_in_cell(level, cell, options.min_th_fast));
   }
   return out;
 }
