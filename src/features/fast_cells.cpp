@@ -16,7 +16,6 @@ namespace {
 // The segment test's ring: the 16 pixels of the radius-3 Bresenham circle, in order around it.
 constexpr std::array<int, 16> kRingX = {0, 1, 2, 3, 3, 3, 2, 1, 0, -1, -2, -3, -3, -3, -2, -1};
 constexpr std::array<int, 16> kRingY = {3, 3, 2, 1, 0, -1, -2, -3, -3, -3, -2, -1, 0, 1, 2, 3};
-constexpr int kRingRadius = 3;
 
 // The 16 lanes (lo, hi) turned by R: lane k holds lane k + R (mod 16).
 template <int R>
@@ -52,16 +51,21 @@ int fast_score(const std::uint8_t* centre, int step, int threshold) {
 
 }  // namespace
 
-CellFast::CellFast(const cv::Mat& image, cv::Rect area, int threshold) : image_(image), area_(area), threshold_(threshold) {
-  if (image.type() != CV_8UC1) throw InputError("CellFast: image must be CV_8UC1, got type " + std::to_string(image.type()));
-  if (threshold < 1 || threshold > 255) throw InputError("CellFast: threshold must be in 1..255, got " + std::to_string(threshold));
-  const cv::Rect inner(kRingRadius, kRingRadius, image.cols - 2 * kRingRadius, image.rows - 2 * kRingRadius);
+CellFast::CellFast(const cv::Mat& image, cv::Rect area, int threshold)
+    : image_(image), area_(area), threshold_(threshold) {
+  if (image.type() != CV_8UC1) {
+    throw InputError("CellFast: image must be CV_8UC1, got type " + std::to_string(image.type()));
+  }
+  if (threshold < 1 || threshold > 255) {
+    throw InputError("CellFast: threshold must be in 1..255, got " + std::to_string(threshold));
+  }
+  const int ring = kFastRingRadius;
+  const cv::Rect inner(ring, ring, image.cols - 2 * ring, image.rows - 2 * ring);
   if (area.empty() || (area & inner) != area) {
-    throw InputError("CellFast: the area must lie " + std::to_string(kRingRadius) + " pixels inside the " +
+    throw InputError("CellFast: the area must lie " + std::to_string(ring) + " pixels inside the " +
                      std::to_string(image.cols) + "x" + std::to_string(image.rows) + " image");
   }
-  const cv::Rect view(area.x - kRingRadius, area.y - kRingRadius, area.width + 2 * kRingRadius,
-                      area.height + 2 * kRingRadius);
+  const cv::Rect view(area.x - ring, area.y - ring, area.width + 2 * ring, area.height + 2 * ring);
   // Reused per thread: a level's candidates run to tens of thousands, and fresh buffers that size cost page
   // faults on every frame.
   thread_local std::vector<cv::KeyPoint> found;
@@ -85,7 +89,9 @@ CellFast::CellFast(const cv::Mat& image, cv::Rect area, int threshold) : image_(
 }
 
 std::vector<cv::KeyPoint> CellFast::corners(cv::Rect cell) const {
-  if (cell.empty() || (cell & area_) != cell) throw InputError("CellFast::corners: the cell lies outside the area");
+  if (cell.empty() || (cell & area_) != cell) {
+    throw InputError("CellFast::corners: the cell lies outside the area");
+  }
   // The cell's scores, 0 where no candidate is; suppression sees only the cell, as a per-cell cv::FAST does.
   thread_local std::vector<int> score;
   score.assign(static_cast<std::size_t>(cell.area()), 0);

@@ -183,9 +183,9 @@ bool covered(const MaskIndex& mask, const OrbDetection::Cell& cell, double scale
 
 cv::Rect to_rect(const OrbDetection::Cell& cell) { return {cell.x0, cell.y0, cell.x1 - cell.x0, cell.y1 - cell.y0}; }
 
-// FAST corners of `cell` alone at `threshold`, in level coordinates: cv::FAST on the cell and a 3-pixel ring.
+// FAST corners of `cell` alone at `threshold`, in level coordinates: cv::FAST on the cell and its ring.
 std::vector<cv::KeyPoint> fast_in_cell(const cv::Mat& level, const OrbDetection::Cell& cell, int threshold) {
-  constexpr int ring = 3;
+  constexpr int ring = kFastRingRadius;
   std::vector<cv::KeyPoint> corners;
   cv::FAST(level(cv::Range(cell.y0 - ring, cell.y1 + ring), cv::Range(cell.x0 - ring, cell.x1 + ring)), corners,
            threshold, true);

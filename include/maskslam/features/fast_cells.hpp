@@ -16,6 +16,9 @@
 
 namespace maskslam {
 
+/// FAST's ring radius: a cell is searched with this many pixels of image around it.
+inline constexpr int kFastRingRadius = 3;
+
 class CellFast {
  public:
   /// The segment test over `area` of the CV_8UC1 `image` at `threshold` (1..255); `area` must leave at least
